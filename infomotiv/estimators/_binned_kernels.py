@@ -1,0 +1,298 @@
+"""Jitted kernels of the binned (plug-in) estimator.
+
+Plain functions on contiguous float64/int64 arrays; all validation happens in
+:mod:`infomotiv.estimators.binned` before they are called. Results are in nats.
+
+Binning rule (documented in the estimator): with ``w = bins / (hi - lo)``,
+``k = floor((v - lo) * w)`` clipped to ``[0, bins - 1]``; so ``v == hi`` falls in
+the last bin and values outside ``[lo, hi]`` in the edge bins. A column with
+``hi == lo`` puts everything in bin 0.
+
+Joint codes of several columns are mixed-radix numbers. When their alphabet
+would overflow int64 the codes seen so far are re-ranked to 0..u-1 (u <= n),
+which keeps counts exact without ever allocating ``prod(bins)`` cells.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+# Largest alphabet for which mixed-radix codes are formed without re-ranking.
+_CODE_LIMIT = 1 << 62
+
+# k log k for small counts: a table look-up is several times cheaper than a log,
+# and counts are small in the tables of short episodes.
+_XLOGX_N = 4096
+_XLOGX = np.array([0.0] + [k * np.log(k) for k in range(1, _XLOGX_N)])
+
+
+@njit(cache=True, inline="always")
+def _xlogx(c):
+    if c < _XLOGX_N:
+        return _XLOGX[c]
+    return c * np.log(c)
+
+
+@njit(cache=True)
+def dense_limit(n):
+    """Largest alphabet counted with a dense array for n samples: O(n) memory."""
+    return 4 * n + 4096
+
+
+@njit(cache=True)
+def column_ranges(X):
+    """Per-column min and max of X (n, d)."""
+    n, d = X.shape
+    lo = X[0].copy()
+    hi = X[0].copy()
+    for i in range(1, n):
+        for j in range(d):
+            v = X[i, j]
+            if v < lo[j]:
+                lo[j] = v
+            elif v > hi[j]:
+                hi[j] = v
+    return lo, hi
+
+
+@njit(cache=True, inline="always")
+def _bin_index(v, lo, w, bm):
+    """floor((v - lo) * w) clipped to [0, bm]; branch-free so loops stay tight."""
+    t = (v - lo) * w
+    t = t if t > 0.0 else 0.0  # below the range, and w == 0 (constant column)
+    t = t if t < bm else bm  # v >= hi; compared as float, before any int overflow
+    return np.int64(t)
+
+
+@njit(cache=True, inline="always")
+def _not_finite(v):
+    # v - v is 0.0 for every finite v and NaN for NaN and +-inf.
+    return (v - v) != 0.0
+
+
+@njit(cache=True)
+def rerank(codes):
+    """Map codes to dense ranks 0..u-1 preserving order; returns (ranks, u)."""
+    n = codes.shape[0]
+    order = np.argsort(codes, kind="mergesort")
+    ranks = np.empty(n, np.int64)
+    u = 0
+    prev = codes[order[0]]
+    for i in range(n):
+        c = codes[order[i]]
+        if c != prev:
+            u += 1
+            prev = c
+        ranks[order[i]] = u
+    return ranks, u + 1
+
+
+@njit(cache=True)
+def joint_codes(X, cols, lo, hi, bins):
+    """Joint bin codes of the columns ``cols`` of X; returns (codes, alphabet).
+
+    ``lo``, ``hi``, ``bins`` are indexed like ``cols`` (one entry per used column).
+    The alphabet is prod(bins) unless re-ranking was needed, then the number of
+    distinct codes (an upper bound on any count index either way). ``bad``
+    counts non-finite entries (the caller reports them; codes are then junk).
+    """
+    n = X.shape[0]
+    codes = np.zeros(n, np.int64)
+    K = np.int64(1)
+    bad = 0
+    for m in range(cols.shape[0]):
+        j = cols[m]
+        b = np.int64(bins[m])
+        if K > _CODE_LIMIT // b:
+            codes, K = rerank(codes)
+        span = hi[m] - lo[m]
+        w = b / span if span > 0 else 0.0
+        bm = b - 1.0
+        l0 = lo[m]
+        for i in range(n):
+            v = X[i, j]
+            bad += _not_finite(v)
+            codes[i] = codes[i] * b + _bin_index(v, l0, w, bm)
+        K *= b
+    return codes, K, bad
+
+
+@njit(cache=True)
+def _xlogx_sum_dense(counts):
+    s = 0.0
+    for c in counts:
+        s += _xlogx(c)
+    return s
+
+
+@njit(cache=True)
+def _xlogx_sum_sorted(codes):
+    srt = np.sort(codes)
+    s = 0.0
+    run = 1
+    for i in range(1, srt.shape[0]):
+        if srt[i] == srt[i - 1]:
+            run += 1
+        else:
+            s += _xlogx(run)
+            run = 1
+    s += _xlogx(run)
+    return s
+
+
+@njit(cache=True)
+def count_xlogx(codes, K):
+    """sum_c n_c log n_c over the code counts (dense O(n) or sort-based)."""
+    n = codes.shape[0]
+    if K <= dense_limit(n):
+        counts = np.zeros(K, np.int64)
+        for c in codes:
+            counts[c] += 1
+        return _xlogx_sum_dense(counts)
+    return _xlogx_sum_sorted(codes)
+
+
+@njit(cache=True)
+def entropy_of_codes(codes, K):
+    """Plug-in entropy H = log n - (1/n) sum_c n_c log n_c, in nats."""
+    n = codes.shape[0]
+    return np.log(n) - count_xlogx(codes, K) / n
+
+
+@njit(cache=True)
+def pair_codes(a, Ka, b, Kb):
+    """Joint codes of two code sequences; returns (codes, alphabet)."""
+    if Ka > _CODE_LIMIT // Kb:
+        a, Ka = rerank(a)
+        b, Kb = rerank(b)
+        if Ka > _CODE_LIMIT // Kb:  # pragma: no cover - needs n > 2**31
+            raise ValueError("joint alphabet too large")
+    return a * Kb + b, Ka * Kb
+
+
+@njit(cache=True)
+def mi_of_codes(a, Ka, b, Kb):
+    """Plug-in I(A;B) = H(A) + H(B) - H(A,B) of two code sequences, in nats."""
+    ab, Kab = pair_codes(a, Ka, b, Kb)
+    n = a.shape[0]
+    # H(A)+H(B)-H(AB) = log n + (s_ab - s_a - s_b)/n; one log n cancels.
+    s = count_xlogx(ab, Kab) - count_xlogx(a, Ka) - count_xlogx(b, Kb)
+    return np.log(n) + s / n
+
+
+@njit(cache=True)
+def entropy_kernel(X, cols, lo, hi, bins):
+    """Plug-in H(X) in nats; NaN if X has a non-finite entry."""
+    if X.shape[1] == 1:
+        return _entropy_1d(X[:, 0], lo[0], hi[0], np.int64(bins[0]))
+    codes, K, bad = joint_codes(X, cols, lo, hi, bins)
+    if bad:
+        return np.nan
+    return entropy_of_codes(codes, K)
+
+
+@njit(cache=True)
+def _entropy_1d(x, lo, hi, b):
+    n = x.shape[0]
+    span = hi - lo
+    w = b / span if span > 0 else 0.0
+    bm = b - 1.0
+    counts = np.zeros(b, np.int64)
+    bad = 0
+    for i in range(n):
+        v = x[i]
+        bad += _not_finite(v)
+        counts[_bin_index(v, lo, w, bm)] += 1
+    if bad:
+        return np.nan
+    return np.log(n) - _xlogx_sum_dense(counts) / n
+
+
+@njit(cache=True)
+def mi_kernel(X, xcols, xlo, xhi, xbins, Y, ycols, ylo, yhi, ybins):
+    """Plug-in I(X;Y) in nats; NaN if X or Y has a non-finite entry."""
+    a, Ka, bad_a = joint_codes(X, xcols, xlo, xhi, xbins)
+    b, Kb, bad_b = joint_codes(Y, ycols, ylo, yhi, ybins)
+    if bad_a or bad_b:
+        return np.nan
+    return mi_of_codes(a, Ka, b, Kb)
+
+
+@njit(cache=True)
+def pi_kernel(S, lo, hi, bins, lag):
+    """Plug-in I(S_t ; S_{t+lag}) in nats; NaN if S has a non-finite entry.
+
+    When the joint alphabet of (S_t, S_{t+lag}) is small the pairs are counted
+    in one dense table, whose row and column sums are the two marginals, so
+    each sample costs one increment; a single column is binned in the same pass.
+    """
+    T, d = S.shape
+    n = T - lag
+    if d == 1:
+        b = np.int64(bins[0])
+        if b * b <= dense_limit(n):
+            return _pi_1d_dense(S[:, 0], lo[0], hi[0], b, lag)
+    cols = np.arange(d)
+    codes, K, bad = joint_codes(S, cols, lo, hi, bins)
+    if bad:
+        return np.nan
+    if K <= _CODE_LIMIT // K and K * K <= dense_limit(n):
+        joint = np.zeros(K * K, np.int64)
+        for t in range(n):
+            joint[codes[t] * K + codes[t + lag]] += 1
+        return _mi_of_dense_table(joint, K, n)
+    return mi_of_codes(codes[:n], K, codes[lag:], K)
+
+
+@njit(cache=True)
+def _mi_of_dense_table(joint, K, n):
+    """I(A;B) in nats from a dense K x K table of pair counts (row = A)."""
+    s_ab = 0.0
+    s_a = 0.0
+    col = np.zeros(K, np.int64)
+    for a in range(K):
+        row = 0
+        base = a * K
+        for b in range(K):
+            c = joint[base + b]
+            row += c
+            col[b] += c
+            s_ab += _xlogx(c)
+        s_a += _xlogx(row)
+    return np.log(n) + (s_ab - s_a - _xlogx_sum_dense(col)) / n
+
+
+@njit(cache=True)
+def _pi_1d_dense(s, lo, hi, b, lag):
+    T = s.shape[0]
+    n = T - lag
+    span = hi - lo
+    w = b / span if span > 0 else 0.0
+    bm = b - 1.0
+    joint = np.zeros(b * b, np.int64)
+    bad = 0
+    if lag == 1:
+        prev = _bin_index(s[0], lo, w, bm)
+        bad += _not_finite(s[0])
+        for t in range(1, T):
+            v = s[t]
+            bad += _not_finite(v)
+            c = _bin_index(v, lo, w, bm)
+            joint[prev * b + c] += 1
+            prev = c
+    else:
+        ring = np.empty(lag, np.int64)
+        for t in range(lag):
+            bad += _not_finite(s[t])
+            ring[t] = _bin_index(s[t], lo, w, bm)
+        for t in range(lag, T):
+            v = s[t]
+            bad += _not_finite(v)
+            c = _bin_index(v, lo, w, bm)
+            k = t % lag
+            joint[ring[k] * b + c] += 1
+            ring[k] = c
+    if bad:
+        return np.nan
+    return _mi_of_dense_table(joint, b, n)

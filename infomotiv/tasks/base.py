@@ -1,0 +1,131 @@
+"""The task interface: a parametrised controller evaluated for one episode.
+
+A task owns its environment *and* its controller: ``theta`` is the flat
+parameter vector a learner proposes, ``evaluate`` runs one deterministic
+episode with it and returns the extrinsic reward and the sensor stream the
+intrinsic reward is computed on.
+"""
+
+from __future__ import annotations
+
+import abc
+import inspect
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Episode", "Task"]
+
+
+@dataclass
+class Episode:
+    """Outcome of one episode.
+
+    Attributes
+    ----------
+    r_ex : float
+        Extrinsic reward R_ex of the episode (sum or final value, per task).
+    sensors : ndarray, shape (T, d)
+        Recorded sensor stream; ``Task.intrinsic_columns`` says which columns
+        the intrinsic reward uses.
+    info : dict
+        Task-specific extras (e.g. final position), never needed by learners.
+    """
+
+    r_ex: float
+    sensors: np.ndarray
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+class Task(abc.ABC):
+    """Abstract base class of tasks.
+
+    Subclasses set, in ``__init__`` (keyword parameters only, validated once):
+
+    n_params : int
+        Length of the controller parameter vector ``theta``.
+    horizon : int
+        Number of control steps T of an episode.
+    reward_scale : float
+        T * max_t R_ex(t), the scale of the paper's beta(gamma) = gamma * scale.
+    sensor_names : tuple of str
+        One name per column of ``Episode.sensors``.
+    sensor_ranges : ndarray, shape (d, 2)
+        Fixed (lo, hi) per sensor column, used for binning.
+    intrinsic_columns : tuple of int
+        Columns of ``sensors`` the intrinsic reward is computed on (default all).
+    """
+
+    name: str = ""
+    n_params: int
+    horizon: int
+    reward_scale: float
+    sensor_names: tuple[str, ...]
+    sensor_ranges: np.ndarray
+
+    @property
+    def intrinsic_columns(self) -> tuple[int, ...]:
+        return tuple(range(len(self.sensor_names)))
+
+    @classmethod
+    def _param_names(cls) -> list[str]:
+        sig = inspect.signature(cls.__init__)
+        return [
+            p.name
+            for p in sig.parameters.values()
+            if p.name != "self" and p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)
+        ]
+
+    def get_params(self) -> dict[str, Any]:
+        """The constructor parameters, as given."""
+        return {name: getattr(self, name) for name in self._param_names()}
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
+        return f"{type(self).__name__}({args})"
+
+    def check_theta(self, theta: Any, name: str = "theta") -> np.ndarray:
+        """``theta`` as a float64 vector of length ``n_params``; clear errors."""
+        arr = np.asarray(theta)
+        if arr.dtype.kind not in "biuf":
+            raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
+        if arr.shape != (self.n_params,):
+            raise ValueError(
+                f"{name} must have shape ({self.n_params},) for {self!r}, got {arr.shape}"
+            )
+        arr = np.ascontiguousarray(arr, dtype=np.float64)
+        if not np.isfinite(arr).all():
+            raise ValueError(f"{name} contains NaN or infinite values")
+        return arr
+
+    def check_thetas(self, thetas: Any) -> np.ndarray:
+        """``thetas`` as a float64 (population, n_params) array."""
+        arr = np.asarray(thetas)
+        if arr.dtype.kind not in "biuf":
+            raise TypeError(f"thetas must hold real numbers, got dtype {arr.dtype}")
+        if arr.ndim != 2 or arr.shape[1] != self.n_params:
+            raise ValueError(
+                f"thetas must have shape (population, {self.n_params}), got {arr.shape}"
+            )
+        arr = np.ascontiguousarray(arr, dtype=np.float64)
+        if not np.isfinite(arr).all():
+            raise ValueError("thetas contains NaN or infinite values")
+        return arr
+
+    @abc.abstractmethod
+    def evaluate(self, theta: Any, seed: int = 0) -> Episode:
+        """Run one deterministic episode (given theta and seed)."""
+
+    def evaluate_batch(self, thetas: Any, seeds: Sequence[int] | None = None) -> list[Episode]:
+        """Evaluate a population; subclasses run it jitted or in parallel.
+
+        Returns the same numbers as calling :meth:`evaluate` row by row.
+        """
+        arr = self.check_thetas(thetas)
+        if seeds is None:
+            seeds = [0] * arr.shape[0]
+        if len(seeds) != arr.shape[0]:
+            raise ValueError(f"seeds must have one entry per row of thetas ({arr.shape[0]})")
+        return [self.evaluate(row, seed=int(s)) for row, s in zip(arr, seeds)]

@@ -1,0 +1,183 @@
+"""Conformance checks every estimator must pass (built-in or plugin).
+
+Like scikit-learn's ``estimator_checks``: small ``check_*`` functions, each
+taking a factory (a zero-argument callable returning a fresh estimator) and
+raising ``AssertionError`` on failure. :func:`check_estimator` runs them all;
+:func:`estimator_checks` yields the checks for pytest parametrisation::
+
+    @pytest.mark.parametrize("check", estimator_checks())
+    def test_conformance(check):
+        check(lambda: estimators.get("myestimator", k=3))
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator
+
+import numpy as np
+
+from .estimators.base import Estimator
+
+__all__ = ["check_estimator", "estimator_checks", "CHECKS"]
+
+Factory = Callable[[], Estimator]
+
+
+def _data(n: int = 400, d: int = 1, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return rng.normal(size=(n, d)) if d > 1 else rng.normal(size=n)
+
+
+def _series(n: int = 600, seed: int = 1) -> np.ndarray:
+    """An AR(1) series with clear one-step dependence."""
+    rng = np.random.default_rng(seed)
+    s = np.empty(n)
+    s[0] = 0.0
+    for t in range(1, n):
+        s[t] = 0.8 * s[t - 1] + rng.normal()
+    return s
+
+
+def _raises(exc: type | tuple, fn: Callable, what: str) -> None:
+    try:
+        fn()
+    except exc as e:  # noqa: F841
+        return
+    except Exception as e:  # pragma: no cover - reported as a failure
+        raise AssertionError(f"{what}: raised {type(e).__name__}: {e}, not {exc}") from e
+    raise AssertionError(f"{what}: did not raise {exc}")
+
+
+def check_is_estimator(make: Factory) -> None:
+    est = make()
+    assert isinstance(est, Estimator), f"{est!r} does not derive from Estimator"
+    params = est.get_params()
+    assert isinstance(params, dict)
+    clone = type(est)(**params)
+    assert clone.get_params() == params, "get_params() does not round-trip"
+    assert repr(est).startswith(type(est).__name__)
+
+
+def check_returns_finite_floats(make: Factory) -> None:
+    est = make()
+    x, y = _data(seed=0), _data(seed=1)
+    for value in (
+        est.entropy(x),
+        est.mutual_information(x, y),
+        est.predictive_information(_series()),
+    ):
+        assert isinstance(value, float), f"expected float, got {type(value)}"
+        assert math.isfinite(value), f"non-finite result {value}"
+
+
+def check_deterministic(make: Factory) -> None:
+    s = _series()
+    assert make().predictive_information(s) == make().predictive_information(s)
+    est = make()
+    assert est.predictive_information(s) == est.predictive_information(s)
+
+
+def check_mi_symmetric(make: Factory) -> None:
+    est = make()
+    x = _data(seed=2)
+    y = x + 0.5 * _data(seed=3)
+    a, b = est.mutual_information(x, y), est.mutual_information(y, x)
+    assert math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12), f"I(X;Y)={a} != I(Y;X)={b}"
+
+
+def check_pi_is_lagged_mi(make: Factory) -> None:
+    est = make()
+    s = _series()
+    for lag in (1, 3):
+        pi = est.predictive_information(s, lag=lag)
+        mi = est.mutual_information(s[:-lag], s[lag:])
+        assert math.isclose(pi, mi, rel_tol=1e-9, abs_tol=1e-12), (lag, pi, mi)
+
+
+def check_dependence_detected(make: Factory) -> None:
+    est = make()
+    s = _series()
+    x = _data(seed=4)
+    dep = est.predictive_information(s)
+    indep = est.mutual_information(x, _data(seed=5))
+    assert dep > indep, f"PI of AR(1) {dep} not above MI of independent data {indep}"
+
+
+def check_units(make: Factory) -> None:
+    est = make()
+    if getattr(est, "normalise", False):
+        return
+    params = est.get_params()
+    if "base" not in params:
+        return
+    s = _series()
+    bits = type(est)(**{**params, "base": 2}).predictive_information(s)
+    nats = type(est)(**{**params, "base": "e"}).predictive_information(s)
+    assert math.isclose(bits * math.log(2), nats, rel_tol=1e-9, abs_tol=1e-12), (bits, nats)
+
+
+def check_one_d_equals_column(make: Factory) -> None:
+    est = make()
+    x = _data(seed=6)
+    assert math.isclose(est.entropy(x), est.entropy(x.reshape(-1, 1)), rel_tol=1e-12)
+
+
+def check_bad_input(make: Factory) -> None:
+    est = make()
+    good = _data(seed=7)
+    nan = good.copy()
+    nan[3] = np.nan
+    inf = good.copy()
+    inf[5] = np.inf
+    _raises(ValueError, lambda: est.entropy(nan), "entropy with NaN")
+    _raises(ValueError, lambda: est.entropy(inf), "entropy with inf")
+    _raises(ValueError, lambda: est.mutual_information(good, nan), "MI with NaN in y")
+    _raises(ValueError, lambda: est.predictive_information(nan), "PI with NaN")
+    _raises(ValueError, lambda: est.entropy(np.zeros((4, 2, 2))), "3-D input")
+    _raises(ValueError, lambda: est.entropy(np.zeros(1)), "one sample")
+    _raises(ValueError, lambda: est.entropy(np.zeros((10, 0))), "no columns")
+    _raises(ValueError, lambda: est.mutual_information(good, good[:-1]), "length mismatch")
+    _raises((TypeError, ValueError), lambda: est.predictive_information(good, lag=0), "lag=0")
+    _raises(TypeError, lambda: est.predictive_information(good, lag=1.5), "lag=1.5")
+    _raises(ValueError, lambda: est.predictive_information(good[:3], lag=2), "T < lag + 2")
+    _raises(TypeError, lambda: est.entropy(np.array(["a", "b", "c"])), "string data")
+    _raises(TypeError, lambda: est.entropy(np.array([1 + 1j, 2j, 3])), "complex data")
+    # the message names the argument
+    try:
+        est.mutual_information(good, nan)
+    except ValueError as e:
+        assert "y" in str(e), f"message does not name y: {e}"
+
+
+def check_integer_input(make: Factory) -> None:
+    est = make()
+    x = np.arange(50) % 7
+    a = est.entropy(x)
+    b = est.entropy(x.astype(float))
+    assert math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-12), (a, b)
+
+
+CHECKS: tuple[Callable[[Factory], None], ...] = (
+    check_is_estimator,
+    check_returns_finite_floats,
+    check_deterministic,
+    check_mi_symmetric,
+    check_pi_is_lagged_mi,
+    check_dependence_detected,
+    check_units,
+    check_one_d_equals_column,
+    check_bad_input,
+    check_integer_input,
+)
+
+
+def estimator_checks() -> Iterator[Callable[[Factory], None]]:
+    """The conformance checks, for ``pytest.mark.parametrize``."""
+    yield from CHECKS
+
+
+def check_estimator(make: Factory) -> None:
+    """Run every conformance check on estimators made by ``make()``."""
+    for check in CHECKS:
+        check(make)
