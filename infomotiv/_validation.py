@@ -27,9 +27,7 @@ __all__ = [
 _NUMERIC_KINDS = "biuf"
 
 
-def check_samples(
-    x: Any, name: str, *, min_samples: int = 2, finite: bool = True
-) -> np.ndarray:
+def check_samples(x: Any, name: str, *, min_samples: int = 2, finite: bool = True) -> np.ndarray:
     """Return ``x`` as a C-contiguous float64 array of shape (n, d).
 
     Accepts (n,) (one column) or (n, d). Raises ``TypeError`` for non-numeric
@@ -49,8 +47,7 @@ def check_samples(
         arr = arr.reshape(-1, 1)
     elif arr.ndim != 2:
         raise ValueError(
-            f"{name} must be 1-D (n,) or 2-D (n, d) with samples in rows, "
-            f"got shape {arr.shape}"
+            f"{name} must be 1-D (n,) or 2-D (n, d) with samples in rows, got shape {arr.shape}"
         )
     n, d = arr.shape
     if n < min_samples:

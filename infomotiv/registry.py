@@ -209,8 +209,7 @@ class Registry(Generic[T]):
         if self.base is not None and isinstance(name, self.base):
             if params:
                 raise TypeError(
-                    f"cannot pass parameters {sorted(params)} together with a "
-                    f"{self.kind} instance"
+                    f"cannot pass parameters {sorted(params)} together with a {self.kind} instance"
                 )
             return name
         raise TypeError(

@@ -157,7 +157,7 @@ def count_xlogx(codes, K):
 def entropy_of_codes(codes, K):
     """Plug-in entropy H = log n - (1/n) sum_c n_c log n_c, in nats."""
     n = codes.shape[0]
-    return np.log(n) - count_xlogx(codes, K) / n
+    return _clamp0(np.log(n) - count_xlogx(codes, K) / n)
 
 
 @njit(cache=True)
@@ -178,7 +178,13 @@ def mi_of_codes(a, Ka, b, Kb):
     n = a.shape[0]
     # H(A)+H(B)-H(AB) = log n + (s_ab - s_a - s_b)/n; one log n cancels.
     s = count_xlogx(ab, Kab) - count_xlogx(a, Ka) - count_xlogx(b, Kb)
-    return np.log(n) + s / n
+    return _clamp0(np.log(n) + s / n)
+
+
+@njit(cache=True, inline="always")
+def _clamp0(v):
+    # Plug-in MI is >= 0 exactly; only rounding in log n - ... can dip below.
+    return v if v > 0.0 else 0.0
 
 
 @njit(cache=True)
@@ -206,7 +212,7 @@ def _entropy_1d(x, lo, hi, b):
         counts[_bin_index(v, lo, w, bm)] += 1
     if bad:
         return np.nan
-    return np.log(n) - _xlogx_sum_dense(counts) / n
+    return _clamp0(np.log(n) - _xlogx_sum_dense(counts) / n)
 
 
 @njit(cache=True)
@@ -260,7 +266,7 @@ def _mi_of_dense_table(joint, K, n):
             col[b] += c
             s_ab += _xlogx(c)
         s_a += _xlogx(row)
-    return np.log(n) + (s_ab - s_a - _xlogx_sum_dense(col)) / n
+    return _clamp0(np.log(n) + (s_ab - s_a - _xlogx_sum_dense(col)) / n)
 
 
 @njit(cache=True)

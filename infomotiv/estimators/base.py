@@ -164,4 +164,3 @@ class Estimator(abc.ABC):
         if lx is None or ly is None:
             return None
         return min(lx, ly)
-

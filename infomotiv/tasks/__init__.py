@@ -13,8 +13,16 @@ from typing import Any
 from ..registry import PluginLoadError, Registry, UnknownNameError
 from .base import Episode, Task
 
-__all__ = ["Task", "Episode", "get", "register", "available", "registry",
-           "UnknownNameError", "PluginLoadError"]
+__all__ = [
+    "Task",
+    "Episode",
+    "get",
+    "register",
+    "available",
+    "registry",
+    "UnknownNameError",
+    "PluginLoadError",
+]
 
 registry: Registry[Task] = Registry("task", "infomotiv.tasks", base=Task)
 

@@ -128,4 +128,4 @@ class Task(abc.ABC):
             seeds = [0] * arr.shape[0]
         if len(seeds) != arr.shape[0]:
             raise ValueError(f"seeds must have one entry per row of thetas ({arr.shape[0]})")
-        return [self.evaluate(row, seed=int(s)) for row, s in zip(arr, seeds)]
+        return [self.evaluate(row, seed=int(s)) for row, s in zip(arr, seeds, strict=True)]

@@ -1,0 +1,232 @@
+"""Command-line interface: a thin click layer over the Python API.
+
+``infomotiv estimate FILE --method binned`` prints the entropy and the
+one-step predictive information of a trace. Errors print one line to stderr
+and exit with status 1 (2 for usage errors).
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import math
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+
+__all__ = ["main", "load_trace", "parse_param", "EXAMPLE_TRACE"]
+
+#: The bundled example: a pole-angle trace of a swinging, driven pendulum.
+EXAMPLE_TRACE = "example_pole_angle.npy"
+
+_MEASURES = {
+    "entropy": "entropy",
+    "pi": "predictive_information",
+    "mi": "mutual_information",
+}
+
+
+def parse_param(text: str) -> tuple[str, Any]:
+    """``name=value`` with value read as a Python literal where possible."""
+    name, sep, raw = text.partition("=")
+    name = name.strip()
+    if not sep or not name.isidentifier():
+        raise click.BadParameter(f"expected name=value, got {text!r}", param_hint="--param")
+    raw = raw.strip()
+    lowered = raw.lower()
+    if lowered in ("true", "false"):
+        return name, lowered == "true"
+    if lowered in ("none", "null"):
+        return name, None
+    try:
+        return name, ast.literal_eval(raw)
+    except (ValueError, SyntaxError):
+        return name, raw
+
+
+def _parse_cols(text: str | None, option: str) -> list[int] | None:
+    if text is None:
+        return None
+    try:
+        cols = [int(c) for c in text.replace(" ", "").split(",") if c != ""]
+    except ValueError:
+        raise click.BadParameter(
+            f"expected comma-separated column indices, got {text!r}", param_hint=option
+        ) from None
+    if not cols:
+        raise click.BadParameter("no columns given", param_hint=option)
+    return cols
+
+
+def load_trace(path: str | Path, key: str | None = None) -> np.ndarray:
+    """Read a trace from ``.npy``, ``.npz`` (``key``) or ``.csv``/``.txt``.
+
+    Returns the array as stored; shape checks are the estimators'. Raises
+    ``ValueError`` with a one-line message for unreadable files.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise ValueError(f"file not found: {path}")
+    suffix = path.suffix.lower()
+    try:
+        if suffix == ".npy":
+            data = np.load(path, allow_pickle=False)
+        elif suffix == ".npz":
+            with np.load(path, allow_pickle=False) as archive:
+                keys = list(archive.keys())
+                if key is None:
+                    if len(keys) != 1:
+                        raise ValueError(f"{path.name} holds arrays {keys}: choose one with --key")
+                    key = keys[0]
+                if key not in keys:
+                    raise ValueError(f"{path.name} has no array {key!r}; it holds {keys}")
+                data = archive[key]
+        elif suffix in (".csv", ".txt", ".tsv"):
+            delimiter = "," if suffix == ".csv" else None
+            try:
+                data = np.loadtxt(path, delimiter=delimiter, ndmin=1)
+            except ValueError:  # a header row
+                data = np.loadtxt(path, delimiter=delimiter, ndmin=1, skiprows=1)
+        else:
+            raise ValueError(f"unsupported file type {suffix!r}: use .npy, .npz or .csv")
+    except ValueError:
+        raise
+    except Exception as exc:  # corrupt files surface as one clear line
+        raise ValueError(f"cannot read {path}: {exc}") from exc
+    if data.dtype.kind not in "biuf":
+        raise ValueError(f"{path.name} does not hold real numbers (dtype {data.dtype})")
+    return data
+
+
+def _example_path() -> Path:
+    return Path(str(resources.files("infomotiv") / "data" / EXAMPLE_TRACE))
+
+
+@click.group()
+@click.version_option(package_name="infomotiv")
+def main() -> None:
+    """infomotiv: information-driven robot learning (Zahedi, Martius & Ay 2013)."""
+
+
+@main.command()
+@click.argument("file", required=False, type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--method", "-m", default="binned", show_default=True, help="Registered estimator.")
+@click.option(
+    "--measure",
+    type=click.Choice(sorted(_MEASURES)),
+    multiple=True,
+    help="What to estimate (repeatable); default: entropy and pi.",
+)
+@click.option("--x-cols", help="Columns of X for --measure mi, e.g. 0,1.")
+@click.option("--y-cols", help="Columns of Y for --measure mi, e.g. 2.")
+@click.option("--bins", type=int, help="Bins per column (binned estimators).")
+@click.option("--range", "range_", type=(float, float), metavar="LO HI", help="Fixed bin range.")
+@click.option("--lag", type=int, default=1, show_default=True, help="Lag of the PI.")
+@click.option("--base", default="2", show_default=True, help="Log base: 2 (bits), e, or a number.")
+@click.option("--normalise", is_flag=True, help="Divide by log of the alphabet size.")
+@click.option("--key", help="Array name inside an .npz file.")
+@click.option("--param", "params", multiple=True, metavar="NAME=VALUE", help="Estimator parameter.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def estimate(
+    file: Path | None,
+    method: str,
+    measure: tuple[str, ...],
+    x_cols: str | None,
+    y_cols: str | None,
+    bins: int | None,
+    range_: tuple[float, float] | None,
+    lag: int,
+    base: str,
+    normalise: bool,
+    key: str | None,
+    params: tuple[str, ...],
+    as_json: bool,
+) -> None:
+    """Estimate information measures of the trace in FILE (.npy, .npz, .csv).
+
+    FILE holds shape (T,) or (T, d), time in rows. Without FILE the bundled
+    example pole-angle trace is used.
+    """
+    from . import estimators
+    from .registry import PluginLoadError, UnknownNameError
+
+    try:
+        est_params: dict[str, Any] = dict(parse_param(p) for p in params)
+    except click.BadParameter as exc:  # one line, like every other error here
+        raise click.ClickException(exc.format_message()) from None
+    try:
+        est_params.setdefault("base", math.e if base == "e" else float(base))
+    except ValueError:
+        raise click.ClickException(f"--base: expected 2, e or a number, got {base!r}") from None
+    if bins is not None:
+        est_params["bins"] = bins
+    if range_ is not None:
+        est_params["range"] = range_
+    if normalise:
+        est_params["normalise"] = True
+    measures = measure or ("entropy", "pi")
+
+    path = file if file is not None else _example_path()
+    try:
+        data = load_trace(path, key)
+        est = estimators.get(method, **est_params)
+        arr = data.reshape(-1, 1) if data.ndim == 1 else data
+        if arr.ndim != 2:
+            raise ValueError(f"the trace must have shape (T,) or (T, d), got {data.shape}")
+        results: dict[str, float] = {}
+        for m in measures:
+            if m == "entropy":
+                results["entropy"] = est.entropy(data)
+            elif m == "pi":
+                results["predictive_information"] = est.predictive_information(data, lag=lag)
+            else:
+                xc, yc = _parse_cols(x_cols, "--x-cols"), _parse_cols(y_cols, "--y-cols")
+                if xc is None or yc is None:
+                    if arr.shape[1] != 2 or (xc or yc):
+                        raise ValueError("--measure mi needs --x-cols and --y-cols")
+                    xc, yc = [0], [1]
+                for c in xc + yc:
+                    if not -arr.shape[1] <= c < arr.shape[1]:
+                        raise ValueError(
+                            f"column {c} is out of range for a trace with {arr.shape[1]} columns"
+                        )
+                results["mutual_information"] = est.mutual_information(arr[:, xc], arr[:, yc])
+    except UnknownNameError as exc:
+        raise click.ClickException(str(exc)) from None
+    except click.BadParameter as exc:
+        raise click.ClickException(exc.format_message()) from None
+    except (ValueError, TypeError, PluginLoadError) as exc:
+        raise click.ClickException(str(exc).splitlines()[0]) from None
+
+    unit = "normalised" if getattr(est, "normalise", False) else est.unit
+    if as_json:
+        out: dict[str, Any] = {
+            "method": method,
+            "unit": unit,
+            "n_samples": int(arr.shape[0]),
+            "n_dims": int(arr.shape[1]),
+            "file": str(path),
+            "lag": lag,
+            "params": {k: v for k, v in est.get_params().items() if _jsonable(v)},
+        }
+        out.update(results)
+        click.echo(json.dumps(out))
+        return
+    click.echo(f"{path.name}: {arr.shape[0]} samples x {arr.shape[1]} dims, method {method}")
+    for name, value in results.items():
+        click.echo(f"{name}: {value:.6g} {unit}")
+
+
+def _jsonable(v: Any) -> bool:
+    try:
+        json.dumps(v)
+    except TypeError:
+        return False
+    return True
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

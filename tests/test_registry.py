@@ -1,0 +1,124 @@
+"""The generic registry: names, entry points (lazy, broken plugins), errors."""
+
+from importlib import metadata
+
+import numpy as np
+import pytest
+
+from infomotiv import estimators
+from infomotiv import registry as registry_mod
+from infomotiv.estimators.binned import BinnedEstimator
+from infomotiv.registry import PluginLoadError, Registry, UnknownNameError
+
+
+class Thing:
+    def __init__(self, size=1):
+        self.size = size
+
+
+@pytest.fixture
+def fake_entry_points(monkeypatch):
+    """Make metadata.entry_points return our own entries for group 'test.things'."""
+    eps = [
+        metadata.EntryPoint("good", "tests.test_registry:Thing", "test.things"),
+        metadata.EntryPoint("broken", "tests.no_such_module:Thing", "test.things"),
+        metadata.EntryPoint("badattr", "tests.test_registry:NoSuchThing", "test.things"),
+    ]
+    real = metadata.entry_points
+
+    def entry_points(**kw):
+        if kw.get("group") == "test.things":
+            return metadata.EntryPoints(eps)
+        return real(**kw)
+
+    monkeypatch.setattr(registry_mod.metadata, "entry_points", entry_points)
+    return eps
+
+
+def test_entry_points_are_listed_without_loading(fake_entry_points, monkeypatch):
+    reg = Registry("thing", "test.things")
+    assert reg.available() == ["badattr", "broken", "good"]
+    obj = reg.get("good", size=3)
+    assert isinstance(obj, Thing) and obj.size == 3
+
+
+def test_broken_plugin_names_itself_and_spares_the_others(fake_entry_points):
+    reg = Registry("thing", "test.things")
+    with pytest.raises(PluginLoadError, match="thing plugin 'broken'.*no_such_module"):
+        reg.get("broken")
+    with pytest.raises(PluginLoadError, match="'badattr'"):
+        reg.get("badattr")
+    assert reg.get("good").size == 1  # unaffected
+
+
+def test_unknown_name_lists_available_and_suggests():
+    reg = Registry("thing", "test.nothing")
+    reg.register("alpha", Thing)
+    reg.register("beta", Thing)
+    with pytest.raises(UnknownNameError, match=r"unknown thing 'alpah'.*'alpha'.*alpha, beta"):
+        reg.get("alpah")
+    # usable as both KeyError and ValueError, with a readable message
+    with pytest.raises(KeyError):
+        reg.get("gamma")
+    with pytest.raises(ValueError):
+        reg.get("gamma")
+
+
+def test_register_defaults_override_and_factories():
+    reg = Registry("thing", "test.nothing", base=Thing)
+    reg.register("big", Thing, size=10)
+    assert reg.get("big").size == 10 and reg.get("big", size=2).size == 2
+    with pytest.raises(ValueError, match="already registered"):
+        reg.register("big", Thing)
+    reg.register("big", lambda size=5: Thing(size), override=True)
+    assert reg.get("big").size == 5
+    reg.register("lazy", "tests.test_registry:Thing")
+    assert isinstance(reg.get("lazy"), Thing)
+    with pytest.raises(ValueError, match="module:attr"):
+        reg.register("bad", "no-colon")
+    with pytest.raises(TypeError, match="callable"):
+        reg.register("bad", 42)
+    # classes and instances pass through
+    assert reg.get(Thing, size=4).size == 4
+    t = Thing()
+    assert reg.get(t) is t
+    with pytest.raises(TypeError, match="instance"):
+        reg.get(t, size=3)
+    with pytest.raises(TypeError, match="registered name"):
+        reg.get(3.5)
+    reg.unregister("big")
+    assert "big" not in reg
+
+
+def test_builtin_estimators_come_through_the_entry_point_group():
+    names = {ep.name for ep in metadata.entry_points(group="infomotiv.estimators")}
+    assert "binned" in names
+    assert estimators.registry.spec("binned").entry_point == (
+        "infomotiv.estimators.binned:BinnedEstimator"
+    )
+    assert estimators.available() == sorted(estimators.available())
+    assert "binned" in estimators.available()
+
+
+def test_estimators_register_a_third_party_estimator():
+    class Constant(BinnedEstimator):
+        name = "constant-test"
+
+        def _entropy(self, X):
+            return 0.0
+
+    estimators.register("constant-test", Constant)
+    try:
+        assert "constant-test" in estimators.available()
+        assert estimators.get("constant-test", bins=3).entropy(np.arange(5.0)) == 0.0
+    finally:
+        estimators.registry.unregister("constant-test")
+    assert "constant-test" not in estimators.available()
+
+
+def test_get_passes_instances_and_classes():
+    est = BinnedEstimator(bins=4)
+    assert estimators.get(est) is est
+    assert estimators.get(BinnedEstimator, bins=5).bins == 5
+    with pytest.raises(UnknownNameError, match="Available: .*binned"):
+        estimators.get("nope")
