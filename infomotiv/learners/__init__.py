@@ -8,13 +8,22 @@ from __future__ import annotations
 from typing import Any
 
 from ..registry import PluginLoadError, Registry, UnknownNameError
+from .base import Learner
 
-__all__ = ["get", "register", "available", "registry", "UnknownNameError", "PluginLoadError"]
+__all__ = [
+    "Learner",
+    "get",
+    "register",
+    "available",
+    "registry",
+    "UnknownNameError",
+    "PluginLoadError",
+]
 
-registry: Registry = Registry("learner", "infomotiv.learners")
+registry: Registry[Learner] = Registry("learner", "infomotiv.learners", base=Learner)
 
 
-def get(name: Any, /, **params: Any) -> Any:
+def get(name: Any, /, **params: Any) -> Learner:
     """A new learner ``name`` made with ``params``."""
     return registry.get(name, **params)
 

@@ -1,0 +1,190 @@
+"""Conformance checks every learner must pass (built-in or plugin).
+
+Like :mod:`infomotiv.testing` for estimators: small ``check_*`` functions,
+each taking a factory (a zero-argument callable returning a fresh learner,
+always with the same parameters and seed) and raising ``AssertionError`` on
+failure. :func:`check_learner` runs them all; :func:`learner_checks` yields
+them for pytest parametrisation::
+
+    @pytest.mark.parametrize("check", learner_checks())
+    def test_conformance(check):
+        check(lambda: learners.get("mylearner", n_params=5, seed=0))
+"""
+
+from __future__ import annotations
+
+import pickle
+from collections.abc import Callable, Iterator
+
+import numpy as np
+
+from .learners.base import Learner
+
+__all__ = ["check_learner", "learner_checks", "LEARNER_CHECKS"]
+
+Factory = Callable[[], Learner]
+
+
+def _rewards(thetas: np.ndarray) -> np.ndarray:
+    """A smooth test objective (negative shifted sphere), higher is better."""
+    return -np.sum((thetas - 1.0) ** 2, axis=1)
+
+
+def _run(opt: Learner, batches: int) -> list[np.ndarray]:
+    asked = []
+    for _ in range(batches):
+        thetas = opt.ask()
+        asked.append(thetas.copy())
+        opt.tell(_rewards(thetas))
+    return asked
+
+
+def _raises(exc: type, fn: Callable[[], object], what: str) -> None:
+    try:
+        fn()
+    except exc:
+        return
+    except Exception as e:  # pragma: no cover - reported as a failure
+        raise AssertionError(f"{what}: raised {type(e).__name__}: {e}, not {exc}") from e
+    raise AssertionError(f"{what}: did not raise {exc.__name__}")
+
+
+def check_is_learner(make: Factory) -> None:
+    opt = make()
+    assert isinstance(opt, Learner), f"{opt!r} does not derive from Learner"
+    params = opt.get_params()
+    assert isinstance(params, dict)
+    clone = type(opt)(**params)
+    assert np.array_equal(clone.ask(), make().ask()), "get_params() does not round-trip"
+    assert repr(opt).startswith(type(opt).__name__)
+    assert opt.batch == 0 and not opt.pending
+
+
+def check_ask_shape(make: Factory) -> None:
+    opt = make()
+    thetas = opt.ask()
+    assert isinstance(thetas, np.ndarray) and thetas.dtype == np.float64
+    assert thetas.shape == (opt.population, opt.n_params), thetas.shape
+    assert np.isfinite(thetas).all()
+    assert opt.mu.shape == opt.sigma.shape == (opt.n_params,)
+
+
+def check_caller_owns_arrays(make: Factory) -> None:
+    a, b = make(), make()
+    ta = a.ask()
+    b.ask()
+    rewards = _rewards(ta)
+    ta += 1e3  # the caller's array: changing it must not change the learner
+    a.tell(rewards)
+    b.tell(rewards)
+    assert np.array_equal(a.mu, b.mu) and np.array_equal(a.sigma, b.sigma)
+    mu = a.mu
+    mu += 1.0
+    sigma = a.sigma
+    sigma *= 2.0
+    assert np.array_equal(a.mu, b.mu) and np.array_equal(a.sigma, b.sigma)
+
+
+def check_call_order(make: Factory) -> None:
+    opt = make()
+    _raises(RuntimeError, lambda: opt.tell(np.zeros(opt.population)), "tell before ask")
+    opt.ask()
+    _raises(RuntimeError, opt.ask, "ask twice")
+    opt.tell(np.zeros(opt.population))
+    _raises(RuntimeError, lambda: opt.tell(np.zeros(opt.population)), "tell twice")
+    assert opt.batch == 1
+
+
+def check_bad_rewards(make: Factory) -> None:
+    opt, ref = make(), make()
+    thetas = opt.ask()
+    ref.ask()
+    p = opt.population
+    good = _rewards(thetas)
+    nan, inf = good.copy(), good.copy()
+    nan[0] = np.nan
+    inf[-1] = np.inf
+    for bad, what in (
+        (good[:-1], "too few rewards"),
+        (np.append(good, 0.0), "too many rewards"),
+        (good.reshape(1, p), "2-D rewards"),
+        (nan, "NaN reward"),
+        (inf, "inf reward"),
+    ):
+        _raises(ValueError, lambda bad=bad: opt.tell(bad), what)
+        assert opt.pending, f"{what}: the pending ask was dropped"
+    _raises(TypeError, lambda: opt.tell(np.array(["a"] * p)), "string rewards")
+    opt.tell(good)  # the rejected tells changed nothing: same as a clean run
+    ref.tell(good)
+    assert np.array_equal(opt.mu, ref.mu) and np.array_equal(opt.sigma, ref.sigma)
+    assert np.array_equal(opt.ask(), ref.ask())
+
+
+def check_reproducible(make: Factory) -> None:
+    a, b = _run(make(), 4), _run(make(), 4)
+    assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True)), "same seed, different asks"
+
+
+def check_resume(make: Factory) -> None:
+    whole = make()
+    asked = _run(whole, 6)
+    part = make()
+    _run(part, 2)
+    state = pickle.loads(pickle.dumps(part.state_dict()))
+    _run(part, 1)  # moving on must not change the saved state
+    resumed = make()
+    resumed.load_state_dict(state)
+    assert resumed.batch == 2
+    rest = _run(resumed, 4)
+    assert all(np.array_equal(x, y) for x, y in zip(asked[2:], rest, strict=True)), (
+        "resume is not exact"
+    )
+    assert np.array_equal(resumed.mu, whole.mu) and np.array_equal(resumed.sigma, whole.sigma)
+    # a state saved between ask and tell resumes the pending ask
+    mid = make()
+    _run(mid, 1)
+    pending = mid.ask()
+    state = mid.state_dict()
+    again = make()
+    again.load_state_dict(state)
+    assert again.pending
+    _raises(RuntimeError, again.ask, "ask after loading a pending state")
+    again.tell(_rewards(pending))
+    mid.tell(_rewards(pending))
+    assert np.array_equal(again.ask(), mid.ask())
+
+
+def check_best_tracking(make: Factory) -> None:
+    opt = make()
+    told = []
+    for _ in range(5):
+        thetas = opt.ask()
+        r = _rewards(thetas)
+        opt.tell(r)
+        told.extend(zip(r, thetas, strict=True))
+    best_r, best_theta = max(told, key=lambda rt: rt[0])
+    assert opt.best_reward == best_r
+    assert np.array_equal(opt.best_theta, best_theta)
+
+
+LEARNER_CHECKS: tuple[Callable[[Factory], None], ...] = (
+    check_is_learner,
+    check_ask_shape,
+    check_caller_owns_arrays,
+    check_call_order,
+    check_bad_rewards,
+    check_reproducible,
+    check_resume,
+    check_best_tracking,
+)
+
+
+def learner_checks() -> Iterator[Callable[[Factory], None]]:
+    """The learner conformance checks, for ``pytest.mark.parametrize``."""
+    yield from LEARNER_CHECKS
+
+
+def check_learner(make: Factory) -> None:
+    """Run every learner conformance check on learners made by ``make()``."""
+    for check in LEARNER_CHECKS:
+        check(make)
