@@ -9,6 +9,7 @@ from infomotiv.testing import estimator_checks
 # New estimators add themselves here; plugins run infomotiv.testing themselves.
 CONFORMANCE_PARAMS = {
     "binned": [{"bins": 8}, {"bins": 5, "range": (-3.0, 3.0)}, {"bins": [4], "base": "e"}],
+    "ksg": [{}, {"k": 3, "algorithm": 2, "base": "e"}, {"n_jobs": 2}],
 }
 
 

@@ -1,0 +1,663 @@
+"""Jitted kernels of the k-nearest-neighbour (KSG / Kozachenko-Leonenko) estimators.
+
+Plain functions on contiguous float64/int64 arrays; validation, jitter and the
+final formulas live in :mod:`infomotiv.estimators.ksg`. Distances are max-norm
+(Chebyshev), computed exactly as ``max_c |a_c - b_c|`` in floating point, so
+every comparison below gives the same answer as a brute-force O(N^2) loop
+(see ``tests/test_ksg.py``).
+
+Neighbour search
+----------------
+A balanced k-d tree with an implicit layout: node ``m`` has children
+``2m + 1`` and ``2m + 2``, every split halves the node's index range at its
+median along the widest dimension (quickselect), and all leaves sit at the
+same depth with at most ``LEAF_SIZE`` points. Each node keeps the tight
+bounding box of its points, so
+
+* a k-NN query prunes a node whose box is farther than the current k-th
+  distance (O(log N) expected per query in low dimension), and
+* a range count adds a whole node's size when its box lies inside the ball
+  and skips it when the box lies outside. Box corners are coordinates of
+  actual points and floating subtraction is monotone, so both tests are exact.
+
+One-dimensional marginals are counted on sorted values with a galloping
+search outward from the query's own position: O(log n_x) per point.
+
+Every per-point loop has a serial body on an index range; the parallel
+drivers split the points into fixed chunks and run the same body on each, so
+per-point results, and the serial sums formed from them, do not depend on
+the number of threads.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+from scipy.special import digamma as _scipy_digamma
+
+#: points per leaf of the k-d tree
+LEAF_SIZE = 12
+
+# psi(n) for small integers by table look-up (exact to double precision);
+# larger arguments use the asymptotic series, accurate to ~1e-16 there.
+_PSI_N = 1024
+_PSI = _scipy_digamma(np.arange(_PSI_N, dtype=np.float64))
+_PSI[0] = np.nan
+
+
+@njit(cache=True, inline="always")
+def digamma_int(n):
+    """psi(n) for an integer n >= 1."""
+    if n < _PSI_N:
+        return _PSI[n]
+    x = float(n)
+    f = 1.0 / (x * x)
+    t = f * (-1.0 / 12.0 + f * (1.0 / 120.0 + f * (-1.0 / 252.0)))
+    return np.log(x) - 0.5 / x + t
+
+
+# -- k-d tree ------------------------------------------------------------------
+@njit(cache=True)
+def _select(W, perm, dim, lo, hi, kth):
+    """Reorder rows lo..hi-1 of W (and perm) so that row kth holds the value of
+    rank kth - lo along ``dim``, rows before it are <= and rows after >= it."""
+    D = W.shape[1]
+    left = lo
+    right = hi - 1
+    while right > left:
+        mid = (left + right) >> 1
+        a = W[left, dim]
+        b = W[mid, dim]
+        c = W[right, dim]
+        # median of three as pivot: avoids the quadratic case on sorted input
+        if a < b:
+            pv = b if b < c else (c if a < c else a)
+        else:
+            pv = a if a < c else (c if b < c else b)
+        i = left
+        j = right
+        while i <= j:
+            while W[i, dim] < pv:
+                i += 1
+            while W[j, dim] > pv:
+                j -= 1
+            if i <= j:
+                for cc in range(D):
+                    t = W[i, cc]
+                    W[i, cc] = W[j, cc]
+                    W[j, cc] = t
+                t2 = perm[i]
+                perm[i] = perm[j]
+                perm[j] = t2
+                i += 1
+                j -= 1
+        if kth <= j:
+            right = j
+        elif kth >= i:
+            left = i
+        else:
+            break
+
+
+@njit(cache=True)
+def tree_depth(n, leaf_size):
+    """Number of split levels so that leaves hold at most ``leaf_size`` points."""
+    L = 0
+    while (n + (1 << L) - 1) >> L > leaf_size:
+        L += 1
+    return L
+
+
+@njit(cache=True)
+def build_tree(P, leaf_size=LEAF_SIZE):
+    """k-d tree of the rows of P (n, D).
+
+    Returns ``(TP, oid, node_lo, node_hi, bmin, bmax, n_internal, depth)``:
+    the points in tree order, their original row indices, each node's index
+    range [node_lo, node_hi) into TP, the nodes' bounding boxes, the number of
+    internal nodes (nodes >= n_internal are leaves) and the tree depth.
+    """
+    n, D = P.shape
+    W = P.copy()
+    perm = np.arange(n)
+    L = tree_depth(n, leaf_size)
+    n_nodes = (1 << (L + 1)) - 1
+    n_internal = (1 << L) - 1
+    node_lo = np.empty(n_nodes, np.int64)
+    node_hi = np.empty(n_nodes, np.int64)
+    node_lo[0] = 0
+    node_hi[0] = n
+    for m in range(n_internal):
+        lo = node_lo[m]
+        hi = node_hi[m]
+        mid = (lo + hi) >> 1
+        if hi - lo > 1:
+            # split the widest dimension, judged on at most ~64 evenly spaced
+            # points: a full scan at every level would cost O(N D log N)
+            best = 0
+            spread = -1.0
+            stride = max(1, (hi - lo) // 64)
+            for c in range(D):
+                mn = W[lo, c]
+                mx = mn
+                for i in range(lo + 1, hi, stride):
+                    v = W[i, c]
+                    if v < mn:
+                        mn = v
+                    elif v > mx:
+                        mx = v
+                if mx - mn > spread:
+                    spread = mx - mn
+                    best = c
+            _select(W, perm, best, lo, hi, mid)
+        node_lo[2 * m + 1] = lo
+        node_hi[2 * m + 1] = mid
+        node_lo[2 * m + 2] = mid
+        node_hi[2 * m + 2] = hi
+    bmin = np.empty((n_nodes, D))
+    bmax = np.empty((n_nodes, D))
+    for m in range(n_internal, n_nodes):
+        lo = node_lo[m]
+        hi = node_hi[m]
+        for c in range(D):
+            mn = np.inf
+            mx = -np.inf
+            for i in range(lo, hi):
+                v = W[i, c]
+                if v < mn:
+                    mn = v
+                if v > mx:
+                    mx = v
+            bmin[m, c] = mn
+            bmax[m, c] = mx
+    for m in range(n_internal - 1, -1, -1):
+        a = 2 * m + 1
+        b = a + 1
+        for c in range(D):
+            bmin[m, c] = min(bmin[a, c], bmin[b, c])
+            bmax[m, c] = max(bmax[a, c], bmax[b, c])
+    return W, perm, node_lo, node_hi, bmin, bmax, n_internal, L
+
+
+@njit(cache=True, inline="always")
+def _box_mindist(bmin, bmax, m, x, c0, D):
+    """Max-norm distance from x (coordinates c0..c0+D-1 of a row) to box m."""
+    d = 0.0
+    for c in range(D):
+        v = x[c0 + c]
+        t = bmin[m, c] - v
+        if t > d:
+            d = t
+        t = v - bmax[m, c]
+        if t > d:
+            d = t
+    return d
+
+
+@njit(cache=True, inline="always")
+def _box_maxdist(bmin, bmax, m, x, c0, D):
+    """Largest max-norm distance from x to a point of box m."""
+    d = 0.0
+    for c in range(D):
+        v = x[c0 + c]
+        t = abs(bmin[m, c] - v)
+        if t > d:
+            d = t
+        t = abs(bmax[m, c] - v)
+        if t > d:
+            d = t
+    return d
+
+
+@njit(cache=True)
+def _knn_one(TP, q, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd):
+    """The k nearest neighbours of tree point q (itself excluded).
+
+    Fills hd (distances) and hp (tree positions) in increasing order of
+    (distance, original index): that order is the tie convention.
+    """
+    D = TP.shape[1]
+    x = TP[q]
+    for m in range(k):
+        hd[m] = np.inf
+        hp[m] = -1
+    km = k - 1
+    sn[0] = 0
+    sd[0] = 0.0
+    sp = 1
+    while sp > 0:
+        sp -= 1
+        node = sn[sp]
+        # ties at the k-th distance are explored so index order can decide
+        if sd[sp] > hd[km]:
+            continue
+        if node >= n_internal:
+            for p in range(node_lo[node], node_hi[node]):
+                if p == q:
+                    continue
+                worst = hd[km]
+                d = 0.0
+                for c in range(D):
+                    t = abs(TP[p, c] - x[c])
+                    if t > d:
+                        d = t
+                if d > worst:
+                    continue
+                op = oid[p]
+                if d == worst and (hp[km] >= 0 and op > oid[hp[km]]):
+                    continue
+                # insertion into the sorted list
+                j = km
+                while j > 0:
+                    dj = hd[j - 1]
+                    if dj < d or (dj == d and oid[hp[j - 1]] < op):
+                        break
+                    hd[j] = dj
+                    hp[j] = hp[j - 1]
+                    j -= 1
+                hd[j] = d
+                hp[j] = p
+        else:
+            a = 2 * node + 1
+            b = a + 1
+            da = _box_mindist(bmin, bmax, a, x, 0, D)
+            db = _box_mindist(bmin, bmax, b, x, 0, D)
+            # push the farther child first so the nearer one is searched first
+            if da <= db:
+                sn[sp] = b
+                sd[sp] = db
+                sn[sp + 1] = a
+                sd[sp + 1] = da
+            else:
+                sn[sp] = a
+                sd[sp] = da
+                sn[sp + 1] = b
+                sd[sp + 1] = db
+            sp += 2
+
+
+@njit(cache=True)
+def _count_one(TP, x, c0, r, strict, node_lo, node_hi, bmin, bmax, n_internal, sn):
+    """Number of tree points within max-norm distance r of x (coordinates
+    c0.. of a row): ``< r`` if strict else ``<= r``. Includes x itself if it is
+    a tree point that qualifies."""
+    D = TP.shape[1]
+    count = 0
+    sn[0] = 0
+    sp = 1
+    while sp > 0:
+        sp -= 1
+        node = sn[sp]
+        lo = _box_mindist(bmin, bmax, node, x, c0, D)
+        if lo > r or (strict and lo == r):
+            continue
+        hi = _box_maxdist(bmin, bmax, node, x, c0, D)
+        if hi < r or (not strict and hi == r):
+            count += node_hi[node] - node_lo[node]
+            continue
+        if node >= n_internal:
+            for p in range(node_lo[node], node_hi[node]):
+                d = 0.0
+                for c in range(D):
+                    t = abs(TP[p, c] - x[c0 + c])
+                    if t > d:
+                        d = t
+                if d < r or (not strict and d == r):
+                    count += 1
+        else:
+            sn[sp] = 2 * node + 1
+            sn[sp + 1] = 2 * node + 2
+            sp += 2
+    return count
+
+
+# -- joint-space k-NN for KSG ----------------------------------------------------
+@njit(cache=True)
+def _joint_range(tree, k, dx, start, stop, eps, epsx, epsy, dups):
+    """k-NN radii of tree points start..stop-1 of the joint tree (see joint_knn)."""
+    TP, oid, node_lo, node_hi, bmin, bmax, n_internal, L = tree
+    D = TP.shape[1]
+    hd = np.empty(k)
+    hp = np.empty(k, np.int64)
+    sn = np.empty(2 * L + 4, np.int64)
+    sd = np.empty(2 * L + 4)
+    for q in range(start, stop):
+        _knn_one(TP, q, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd)
+        i = oid[q]
+        e = hd[k - 1]
+        eps[i] = e
+        ex = 0.0
+        ey = 0.0
+        for m in range(k):
+            p = hp[m]
+            for c in range(dx):
+                t = abs(TP[p, c] - TP[q, c])
+                if t > ex:
+                    ex = t
+            for c in range(dx, D):
+                t = abs(TP[p, c] - TP[q, c])
+                if t > ey:
+                    ey = t
+        epsx[i] = ex
+        epsy[i] = ey
+        if e == 0.0:
+            # an atom: count its exact duplicates (itself excluded)
+            dups[i] = (
+                _count_one(TP, TP[q], 0, 0.0, False, node_lo, node_hi, bmin, bmax, n_internal, sn)
+                - 1
+            )
+        else:
+            dups[i] = 0
+
+
+@njit(cache=True, parallel=True)
+def _joint_par(tree, k, dx, chunks, eps, epsx, epsy, dups):
+    for c in prange(chunks.shape[0] - 1):
+        _joint_range(tree, k, dx, chunks[c], chunks[c + 1], eps, epsx, epsy, dups)
+
+
+@njit(cache=True)
+def chunk_bounds(n, parts):
+    """``parts`` + 1 boundaries splitting 0..n into near-equal chunks."""
+    b = np.empty(parts + 1, np.int64)
+    for c in range(parts + 1):
+        b[c] = (n * c) // parts
+    return b
+
+
+def joint_knn(Z, k, dx, threads):
+    """Per point (original order) of Z = [X | Y]: the max-norm distance ``eps``
+    to the k-th neighbour, the largest x- and y-distances ``epsx``, ``epsy``
+    among the k neighbours (KSG algorithm 2) and, where eps == 0, the number of
+    exact duplicates ``dups`` of the point (else 0)."""
+    n = Z.shape[0]
+    tree = build_tree(Z)
+    eps = np.empty(n)
+    epsx = np.empty(n)
+    epsy = np.empty(n)
+    dups = np.empty(n, np.int64)
+    if threads <= 1:
+        _joint_range(tree, k, dx, 0, n, eps, epsx, epsy, dups)
+    else:
+        _joint_par(tree, k, dx, chunk_bounds(n, 8 * threads), eps, epsx, epsy, dups)
+    return eps, epsx, epsy, dups
+
+
+# -- marginal counts -------------------------------------------------------------
+@njit(cache=True, inline="always")
+def _within(dist, r, strict):
+    return dist < r or (not strict and dist == r)
+
+
+@njit(cache=True)
+def _gallop_bounds(xs, p, r, st):
+    """[lo, hi): the sorted positions j with |xs[j] - xs[p]| within r (< r if st,
+    else <= r), p included. The predicate holds on one run around p, because
+    floating subtraction is monotone, so a galloping search finds its ends."""
+    n = xs.shape[0]
+    v = xs[p]
+    lo = p
+    if p > 0 and _within(v - xs[p - 1], r, st):
+        ok = p - 1
+        step = 1
+        bad = -1
+        while True:
+            j = p - 1 - step
+            if j < 0:
+                break
+            if _within(v - xs[j], r, st):
+                ok = j
+                step *= 2
+            else:
+                bad = j
+                break
+        while ok - bad > 1:
+            mid = (ok + bad) >> 1
+            if _within(v - xs[mid], r, st):
+                ok = mid
+            else:
+                bad = mid
+        lo = ok
+    hi = p + 1
+    if p < n - 1 and _within(xs[p + 1] - v, r, st):
+        ok = p + 1
+        step = 1
+        bad = n
+        while True:
+            j = p + 1 + step
+            if j >= n:
+                break
+            if _within(xs[j] - v, r, st):
+                ok = j
+                step *= 2
+            else:
+                bad = j
+                break
+        while bad - ok > 1:
+            mid = (ok + bad) >> 1
+            if _within(xs[mid] - v, r, st):
+                ok = mid
+            else:
+                bad = mid
+        hi = ok + 1
+    return lo, hi
+
+
+@njit(cache=True)
+def _sorted_range(xs, order, radius, strict, start, stop, out):
+    """Counts for sorted positions start..stop-1 (see marginal_counts)."""
+    for p in range(start, stop):
+        i = order[p]
+        r = radius[i]
+        lo, hi = _gallop_bounds(xs, p, r, strict and r > 0.0)
+        out[i] = hi - lo - 1
+
+
+@njit(cache=True)
+def _bounds2_range(xs, rx, ys, ry, radius, strict, start, stop, b):
+    """Rank bounds in both sorted columns for points start..stop-1."""
+    for i in range(start, stop):
+        r = radius[i]
+        st = strict and r > 0.0
+        b[i, 0], b[i, 1] = _gallop_bounds(xs, rx[i], r, st)
+        b[i, 2], b[i, 3] = _gallop_bounds(ys, ry[i], r, st)
+
+
+@njit(cache=True, parallel=True)
+def _bounds2_par(xs, rx, ys, ry, radius, strict, chunks, b):
+    for c in prange(chunks.shape[0] - 1):
+        _bounds2_range(xs, rx, ys, ry, radius, strict, chunks[c], chunks[c + 1], b)
+
+
+@njit(cache=True)
+def _rank_box_counts(ox, ry, b, out):
+    """out[i] = #{j : b[i,0] <= rank_x(j) < b[i,1], b[i,2] <= rank_y(j) < b[i,3]} - 1.
+
+    Offline dominance counting: with F(u, v) = #{j : rank_x(j) < u, rank_y(j) < v}
+    each box is F(b1,b3) - F(b0,b3) - F(b1,b2) + F(b0,b2); the 4n corner
+    queries are bucketed by u and answered in one sweep over u that inserts
+    the points in x order into a Fenwick tree over y ranks. O(n log n).
+    """
+    n = b.shape[0]
+    start = np.zeros(n + 2, np.int64)
+    for i in range(n):
+        start[b[i, 0] + 1] += 1
+        start[b[i, 1] + 1] += 1
+    for u in range(n + 1):
+        start[u + 1] += start[u]
+    # 2 corners per (u, point): store the point; both v's are read from b
+    fill = start.copy()
+    qi = np.empty(2 * n, np.int64)
+    qs = np.empty(2 * n, np.int64)
+    for i in range(n):
+        u = b[i, 0]
+        qi[fill[u]] = i
+        qs[fill[u]] = -1
+        fill[u] += 1
+        u = b[i, 1]
+        qi[fill[u]] = i
+        qs[fill[u]] = 1
+        fill[u] += 1
+    fen = np.zeros(n + 1, np.int64)
+    acc = np.full(n, -1, np.int64)
+    for u in range(n + 1):
+        if u > 0:
+            pos = ry[ox[u - 1]] + 1
+            while pos <= n:
+                fen[pos] += 1
+                pos += pos & (-pos)
+        for q in range(start[u], start[u + 1]):
+            i = qi[q]
+            pos = b[i, 3]
+            s = 0
+            while pos > 0:
+                s += fen[pos]
+                pos -= pos & (-pos)
+            pos = b[i, 2]
+            while pos > 0:
+                s -= fen[pos]
+                pos -= pos & (-pos)
+            acc[i] += qs[q] * s
+    for i in range(n):
+        out[i] = acc[i]
+
+
+@njit(cache=True, parallel=True)
+def _sorted_par(xs, order, radius, strict, chunks, out):
+    for c in prange(chunks.shape[0] - 1):
+        _sorted_range(xs, order, radius, strict, chunks[c], chunks[c + 1], out)
+
+
+@njit(cache=True)
+def _tree_count_range(tree, radius, strict, start, stop, out):
+    TP, oid, node_lo, node_hi, bmin, bmax, n_internal, L = tree
+    sn = np.empty(2 * L + 4, np.int64)
+    for q in range(start, stop):
+        i = oid[q]
+        r = radius[i]
+        st = strict and r > 0.0
+        # the query is a tree point and always within r of itself: drop it
+        out[i] = _count_one(TP, TP[q], 0, r, st, node_lo, node_hi, bmin, bmax, n_internal, sn) - 1
+
+
+@njit(cache=True, parallel=True)
+def _tree_count_par(tree, radius, strict, chunks, out):
+    for c in prange(chunks.shape[0] - 1):
+        _tree_count_range(tree, radius, strict, chunks[c], chunks[c + 1], out)
+
+
+def marginal_counts(X, radius, strict, threads):
+    """For each row i of X: #{j != i : ||x_j - x_i||_max < radius[i]} if strict,
+    else ``<=``; a zero radius always counts with ``<=`` (exact duplicates)."""
+    n = X.shape[0]
+    out = np.empty(n, np.int64)
+    if X.shape[1] == 1:
+        x = X[:, 0]
+        order = np.argsort(x)
+        xs = np.ascontiguousarray(x[order])
+        if threads <= 1:
+            _sorted_range(xs, order, radius, strict, 0, n, out)
+        else:
+            _sorted_par(xs, order, radius, strict, chunk_bounds(n, 8 * threads), out)
+    elif X.shape[1] == 2:
+        ox = np.argsort(X[:, 0])
+        oy = np.argsort(X[:, 1])
+        xs = np.ascontiguousarray(X[ox, 0])
+        ys = np.ascontiguousarray(X[oy, 1])
+        rx = np.empty(n, np.int64)
+        ry = np.empty(n, np.int64)
+        rx[ox] = np.arange(n)
+        ry[oy] = np.arange(n)
+        b = np.empty((n, 4), np.int64)
+        if threads <= 1:
+            _bounds2_range(xs, rx, ys, ry, radius, strict, 0, n, b)
+        else:
+            _bounds2_par(xs, rx, ys, ry, radius, strict, chunk_bounds(n, 8 * threads), b)
+        _rank_box_counts(ox, ry, b, out)
+    else:
+        tree = build_tree(X)
+        if threads <= 1:
+            _tree_count_range(tree, radius, strict, 0, n, out)
+        else:
+            _tree_count_par(tree, radius, strict, chunk_bounds(n, 8 * threads), out)
+    return out
+
+
+# -- final sums ----------------------------------------------------------------
+@njit(cache=True)
+def ksg_sum(algorithm, k, eps, dups, nx, ny):
+    """KSG estimate in nats from the per-point quantities (see ksg.py)."""
+    n = eps.shape[0]
+    s = 0.0
+    psi_k = digamma_int(k)
+    for i in range(n):
+        if eps[i] == 0.0:
+            s += digamma_int(dups[i]) - digamma_int(nx[i] + 1) - digamma_int(ny[i] + 1)
+        elif algorithm == 1:
+            s += psi_k - digamma_int(nx[i] + 1) - digamma_int(ny[i] + 1)
+        else:
+            s += psi_k - 1.0 / k - digamma_int(nx[i]) - digamma_int(ny[i])
+    return digamma_int(n) + s / n
+
+
+# -- Kozachenko-Leonenko ---------------------------------------------------------
+@njit(cache=True)
+def _kl_range(tree, k, start, stop, logr, kk):
+    TP, oid, node_lo, node_hi, bmin, bmax, n_internal, L = tree
+    n = TP.shape[0]
+    hd = np.empty(k)
+    hp = np.empty(k, np.int64)
+    sn = np.empty(2 * L + 4, np.int64)
+    sd = np.empty(2 * L + 4)
+    for q in range(start, stop):
+        _knn_one(TP, q, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd)
+        i = oid[q]
+        e = hd[k - 1]
+        kq = k
+        if e == 0.0:
+            # k or more exact duplicates: raise the order to the first distinct
+            # neighbour, k_i = m + 1 for m duplicates (-1 flags "none exists")
+            m = _count_one(TP, TP[q], 0, 0.0, False, node_lo, node_hi, bmin, bmax, n_internal, sn)
+            m -= 1
+            if m >= n - 1:
+                logr[i] = 0.0
+                kk[i] = -1
+                continue
+            kq = m + 1
+            hd2 = np.empty(kq)
+            hp2 = np.empty(kq, np.int64)
+            _knn_one(TP, q, kq, oid, node_lo, node_hi, bmin, bmax, n_internal, hd2, hp2, sn, sd)
+            e = hd2[kq - 1]
+        logr[i] = np.log(2.0 * e)
+        kk[i] = kq
+
+
+@njit(cache=True, parallel=True)
+def _kl_par(tree, k, chunks, logr, kk):
+    for c in prange(chunks.shape[0] - 1):
+        _kl_range(tree, k, chunks[c], chunks[c + 1], logr, kk)
+
+
+@njit(cache=True)
+def kl_sum(logr, kk, d):
+    """psi(N) - <psi(k_i)> + d <log(2 r_i)> in nats."""
+    n = logr.shape[0]
+    s = 0.0
+    for i in range(n):
+        s += d * logr[i] - digamma_int(kk[i])
+    return digamma_int(n) + s / n
+
+
+def kl_terms(X, k, threads):
+    """Per point: log(2 r_i), r_i the max-norm distance to the k_i-th neighbour,
+    and k_i (k, or raised past exact duplicates; -1 if the point has no distinct
+    neighbour at all)."""
+    n = X.shape[0]
+    tree = build_tree(X)
+    logr = np.empty(n)
+    kk = np.empty(n, np.int64)
+    if threads <= 1:
+        _kl_range(tree, k, 0, n, logr, kk)
+    else:
+        _kl_par(tree, k, chunk_bounds(n, 8 * threads), logr, kk)
+    return logr, kk

@@ -1,0 +1,209 @@
+"""k-nearest-neighbour estimators of continuous information: KSG and Kozachenko-Leonenko.
+
+Mutual information (Kraskov, Stögbauer & Grassberger 2004, "Estimating mutual
+information", Phys. Rev. E 69, 066138), max-norm in the joint space Z = (X, Y):
+
+* algorithm 1: eps_i is the distance from z_i to its k-th neighbour;
+  n_x(i) = #{j != i : ||x_j - x_i|| < eps_i}, likewise n_y(i), and
+
+      I = psi(k) + psi(N) - < psi(n_x + 1) + psi(n_y + 1) >          (KSG eq. 8)
+
+* algorithm 2: eps_x(i), eps_y(i) are the largest x- and y-distances from
+  z_i among its k nearest neighbours; n_x(i) = #{j != i : ||x_j - x_i|| <=
+  eps_x(i)}, likewise n_y(i), and
+
+      I = psi(k) - 1/k + psi(N) - < psi(n_x) + psi(n_y) >            (KSG eq. 9)
+
+Entropy (Kozachenko & Leonenko 1987, in the max-norm form of KSG eq. 20), with
+r_i the distance from x_i to its k-th neighbour in the d-dimensional space:
+
+      H = psi(N) - psi(k) + d < log(2 r_i) >
+
+Predictive information is I(S_t ; S_{t+lag}) by algorithm 1 or 2 on the pairs
+(S_t, S_{t+lag}) (paper, Eq. 2, lag = 1). All values are differential, in the
+unit of ``base``: they may be negative.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+import numba
+import numpy as np
+
+from .._validation import check_base, check_choice, check_int, check_real
+from . import _ksg_kernels as K
+from .base import Estimator
+
+__all__ = ["KSGEstimator"]
+
+
+def _check_threads(n_jobs: Any) -> int:
+    n = check_int(n_jobs, "n_jobs", minimum=-1)
+    if n == 0:
+        raise ValueError("n_jobs must be a positive number of threads or -1 (all cores), got 0")
+    return n
+
+
+class KSGEstimator(Estimator):
+    """KSG mutual information and Kozachenko-Leonenko entropy, numba-jitted.
+
+    Parameters
+    ----------
+    k : int, default 4
+        Number of nearest neighbours (KSG recommend 2-4 for small bias).
+    algorithm : {1, 2}, default 1
+        KSG algorithm for mutual and predictive information.
+    base : 2, "e" or positive float, default 2
+        Logarithm base: bits, nats or another unit.
+    noise : float, default 0.0
+        If > 0, Gaussian jitter of standard deviation ``noise * std(column)``
+        (``noise`` for a constant column) is added to every column before the
+        estimate: Kraskov's remedy for repeated values. x and y (and s) each
+        get their own stream drawn from ``seed``, so results are reproducible.
+        A time series is jittered once, before its past and future are paired.
+    seed : int, default 0
+        Seed of the jitter (only used when ``noise > 0``).
+    n_jobs : int, default 1
+        Threads for the neighbour searches (-1: all of numba's threads). The
+        result does not depend on it: every point's neighbours are found by
+        the same serial code and summed in a fixed order. One thread is the
+        default because on a small, shared machine threads do not pay.
+
+    Notes
+    -----
+    *Neighbour search.* A balanced k-d tree with bounding boxes, O(N log N)
+    in practice; one-dimensional marginals are counted by galloping search in
+    sorted values. Distances are max_c |a_c - b_c| in floating point, so the
+    result equals a brute-force O(N^2) evaluation of the same formulas.
+
+    *Ties.* The k nearest neighbours of z_i are the first k points j != i in
+    the order (distance, row index): among points tied at the k-th distance
+    the lower row index wins. Algorithm 1 and the entropy depend only on the
+    k-th distance, so on no tie-break; algorithm 2's eps_x, eps_y may.
+
+    *Duplicates* (with ``noise=0``). A point with k or more exact copies has a
+    zero k-th distance, where KSG counts nothing and log(r) = -inf. Such a
+    point is treated as an atom, and a ``UserWarning`` says how many there
+    were:
+
+    * mutual information, both algorithms (Gao, Kannan, Oh & Viswanath 2017,
+      "Estimating mutual information for discrete-continuous mixtures"): its
+      term is psi(m_z) + psi(N) - psi(m_x + 1) - psi(m_y + 1), with m_z, m_x,
+      m_y its numbers of exact copies (itself excluded) in the joint space
+      and in each marginal. On discrete data this is a plug-in estimate;
+      constant data give -1/(N - 1) nats.
+    * entropy: the neighbour order is raised to the first distinct neighbour,
+      k_i = m + 1 for m copies, and psi(k_i) replaces psi(k) in its term.
+      When all samples are identical no finite differential entropy exists
+      and a ``ValueError`` is raised.
+    """
+
+    name = "ksg"
+    discrete = False
+
+    def __init__(
+        self,
+        k: int = 4,
+        algorithm: int = 1,
+        base: float | str = 2,
+        noise: float = 0.0,
+        seed: int = 0,
+        n_jobs: int = 1,
+    ) -> None:
+        self.k = k
+        self.algorithm = algorithm
+        self.base = base
+        self.noise = noise
+        self.seed = seed
+        self.n_jobs = n_jobs
+        self._k = check_int(k, "k", minimum=1)
+        check_choice(algorithm, "algorithm", (1, 2))
+        self._algorithm = int(algorithm)
+        check_base(base)
+        self._noise = check_real(noise, "noise", minimum=0.0)
+        self._seed = check_int(seed, "seed", minimum=0)
+        self._threads = _check_threads(n_jobs)
+
+    # -- helpers ------------------------------------------------------------
+    def _thread_count(self) -> int:
+        t = self._threads
+        return numba.config.NUMBA_NUM_THREADS if t == -1 else t
+
+    def _check_n(self, n: int, what: str) -> None:
+        if n <= self._k:
+            raise ValueError(f"k={self._k} needs at least {self._k + 1} samples in {what}, got {n}")
+
+    def _jitter(self, A: np.ndarray, stream: int) -> np.ndarray:
+        """A plus seeded Gaussian noise of relative size ``noise`` per column."""
+        if self._noise == 0.0:
+            return A
+        rng = np.random.default_rng([self._seed, stream])
+        scale = A.std(axis=0)
+        scale[scale == 0.0] = 1.0
+        return A + (self._noise * scale) * rng.standard_normal(A.shape)
+
+    def _run(self, fn, *args):
+        """Call a kernel driver under the configured thread count."""
+        threads = self._thread_count()
+        if threads <= 1:
+            return fn(*args, 1)
+        old = numba.get_num_threads()
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+        try:
+            return fn(*args, threads)
+        finally:
+            numba.set_num_threads(old)
+
+    def _ksg(self, X: np.ndarray, Y: np.ndarray) -> float:
+        n = X.shape[0]
+        self._check_n(n, "x and y")
+        k = self._k
+        Z = np.ascontiguousarray(np.hstack((X, Y)))
+        eps, epsx, epsy, dups = self._run(K.joint_knn, Z, k, X.shape[1])
+        if self._algorithm == 1:
+            rx, ry, strict = eps, eps, True
+        else:
+            rx, ry, strict = epsx, epsy, False
+        nx = self._run(K.marginal_counts, X, rx, strict)
+        ny = self._run(K.marginal_counts, Y, ry, strict)
+        atoms = int(np.count_nonzero(eps == 0.0))
+        if atoms:
+            warnings.warn(
+                f"ksg: {atoms} of {n} samples have at least k={k} exact duplicates in the "
+                "joint space; they are treated as atoms (Gao et al. 2017). Pass noise > 0 "
+                "to jitter repeated values instead.",
+                UserWarning,
+                stacklevel=4,
+            )
+        return float(K.ksg_sum(self._algorithm, k, eps, dups, nx, ny))
+
+    # -- hooks --------------------------------------------------------------
+    def _entropy(self, X: np.ndarray) -> float:
+        n, d = X.shape
+        self._check_n(n, "x")
+        X = self._jitter(X, 0)
+        logr, kk = self._run(K.kl_terms, X, self._k)
+        if kk.min() < 0:
+            raise ValueError(
+                "x: all samples are identical, so its differential entropy is -inf; "
+                "pass noise > 0 or use a discrete estimator"
+            )
+        raised = int(np.count_nonzero(kk != self._k))
+        if raised:
+            warnings.warn(
+                f"ksg: {raised} of {n} samples of x have at least k={self._k} exact "
+                "duplicates; their neighbour order is raised to the first distinct "
+                "neighbour. Pass noise > 0 to jitter repeated values instead.",
+                UserWarning,
+                stacklevel=3,
+            )
+        return float(K.kl_sum(logr, kk, float(d)))
+
+    def _mutual_information(self, X: np.ndarray, Y: np.ndarray) -> float:
+        return self._ksg(self._jitter(X, 0), self._jitter(Y, 1))
+
+    def _predictive_information(self, S: np.ndarray, lag: int) -> float:
+        S = self._jitter(S, 0)
+        return self._ksg(S[:-lag], S[lag:])
