@@ -1,0 +1,431 @@
+"""The paper's hexapod tasks on MuJoCo: locomotion and self-rescue.
+
+Zahedi, Martius & Ay 2013, sections "Hexapod locomotion" (YARS robot, modular
+CPG controller, 32 parameters) and "Hexapod self-rescue" (LpzRobots robot in a
+trap, one-layer tanh controller, 156 parameters). Models: :mod:`.hexapod_models`.
+
+>>> from infomotiv import tasks
+>>> task = tasks.get("hexapod-locomotion")                     # doctest: +SKIP
+>>> ep = task.evaluate(theta, seed=0)    # ep.r_ex, ep.sensors (1000, 18)
+>>> task.model                           # the mujoco.MjModel
+
+Both tasks share one episode loop (:class:`_HexapodTask`): every control step
+reads the joint angles ``q``, updates the controller's neurons
+``a <- tanh(M [a; q] + b)``, maps the last 12 neurons (motor outputs in
+[-1, 1]) affinely onto the joint ranges as the servos' targets, advances the
+physics by ``mj_step(model, data, nstep)`` and records the sensors. Only the
+matrix ``M`` and vector ``b`` differ between the controllers, so the Python
+work per control step is a handful of numpy calls on preallocated buffers.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import threading
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from .._validation import check_int, check_real
+from . import hexapod_models as hm
+from .base import Episode, Task
+
+__all__ = [
+    "HexapodLocomotion",
+    "HexapodRescue",
+    "SimulationUnstableError",
+    "cpg_matrices",
+    "handset_cpg_theta",
+]
+
+
+class SimulationUnstableError(RuntimeError):
+    """MuJoCo flagged the episode as numerically unstable (never a reward)."""
+
+
+def _default_jobs() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
+class _HexapodTask(Task):
+    """Shared MuJoCo episode loop; subclasses build the model and the controller.
+
+    Subclasses set ``_xml`` (model source), ``_control_dt``, ``_n_neurons`` and
+    implement ``_controller(theta) -> (M, b, a0)`` with ``M`` of shape
+    (n_neurons, n_neurons + 12) acting on ``[a; q]`` (q = the 12 actuated joint
+    angles in radians), ``b`` (n_neurons,) and the initial neuron state ``a0``.
+    The last 12 neurons are the motor outputs, in actuator order.
+    """
+
+    _n_neurons: int
+    _v_max: float  # documented upper bound of the torso speed, m/s
+
+    def _build(self, xml: str, control_dt: float, horizon: int, start_noise: float) -> None:
+        self.horizon = check_int(horizon, "horizon", minimum=1)
+        self.start_noise = check_real(start_noise, "start_noise", minimum=0.0)
+        self.model = mujoco.MjModel.from_xml_string(xml)
+        m = self.model
+        self.control_dt = control_dt
+        self.timestep = float(m.opt.timestep)
+        self.n_substeps = int(round(control_dt / self.timestep))
+        if not math.isclose(self.n_substeps * self.timestep, control_dt, rel_tol=1e-9):
+            raise ValueError("control_dt must be a multiple of the physics timestep")
+        # the 12 actuated joints, in actuator order
+        self._act_joints = np.array([m.actuator_trnid[i, 0] for i in range(m.nu)])
+        self._qadr = np.ascontiguousarray(m.jnt_qposadr[self._act_joints], dtype=np.int64)
+        self._dadr = np.ascontiguousarray(m.jnt_dofadr[self._act_joints], dtype=np.int64)
+        rng = m.jnt_range[self._act_joints]
+        self.joint_ranges = np.ascontiguousarray(rng, dtype=np.float64)
+        self._mid = rng.mean(axis=1)
+        self._half = 0.5 * (rng[:, 1] - rng[:, 0])
+        self._torso = m.body("torso").id
+        # intvelocity servos (locomotion) take the set point's velocity as ctrl
+        self._ramp = bool(m.na)
+        if self._ramp and not np.array_equal(m.actuator_actadr, np.arange(m.nu)):
+            raise RuntimeError("intvelocity servos must own act[0:nu] in actuator order")
+        self._vmax_servo = m.actuator_ctrlrange[:, 1].copy()
+        self._local = threading.local()
+        # R_ex bound: the fastest the torso can move for T control steps.
+        self.reward_scale = float(self._v_max * self.horizon * self.control_dt)
+
+    # -- controller interface ---------------------------------------------------
+    def _controller(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def _r_ex(self, xy: np.ndarray) -> float:
+        raise NotImplementedError
+
+    # -- episodes -------------------------------------------------------------
+    def _data(self) -> mujoco.MjData:
+        """One MjData per thread, reset before each episode (cheaper than new)."""
+        d = getattr(self._local, "data", None)
+        if d is None:
+            d = self._local.data = mujoco.MjData(self.model)
+        else:
+            mujoco.mj_resetData(self.model, d)
+        return d
+
+    def evaluate(self, theta: Any, seed: int = 0) -> Episode:
+        """One episode of ``horizon`` control steps with controller ``theta``.
+
+        Deterministic given ``theta`` and ``seed``; ``seed`` only matters when
+        ``start_noise > 0`` (Gaussian perturbation of the initial actuated joint
+        angles, std ``start_noise`` rad). Raises :class:`SimulationUnstableError`
+        if MuJoCo reports a warning (bad qacc, contact buffer full, ...) or the
+        state becomes non-finite.
+        """
+        theta = self.check_theta(theta)
+        seed = check_int(seed, "seed", minimum=0)
+        return self._episode(theta, seed)
+
+    def _episode(self, theta: np.ndarray, seed: int) -> Episode:
+        m = self.model
+        d = self._data()
+        M, b, a0 = self._controller(theta)
+        n_a = M.shape[0]
+        qadr = self._qadr
+        if self.start_noise > 0:
+            rng = np.random.default_rng(seed)
+            q0 = d.qpos[qadr] + rng.normal(0.0, self.start_noise, size=len(qadr))
+            d.qpos[qadr] = np.clip(q0, self.joint_ranges[:, 0], self.joint_ranges[:, 1])
+        mujoco.mj_forward(m, d)
+        T = self.horizon
+        n_s = len(self.sensor_names)
+        rec = np.empty((T, n_s), dtype=np.float64)
+        z = np.empty(n_a + 12, dtype=np.float64)  # [neurons; joint angles]
+        z[:n_a] = a0
+        np.take(d.qpos, qadr, out=z[n_a:])
+        pre = np.empty(n_a, dtype=np.float64)
+        u = np.empty(12, dtype=np.float64)
+        half, mid = self._half, self._mid
+        qpos, ctrl, sdata = d.qpos, d.ctrl, d.sensordata
+        nsub = self.n_substeps
+        motors = z[n_a - 12 : n_a]
+        angles = z[n_a:]
+        extra = n_s > 12  # foot contacts (sensordata[12:]) are recorded too
+        step = mujoco.mj_step
+        ramp = self._ramp
+        act = d.act
+        inv_dt = 1.0 / self.control_dt
+        vmax = self._vmax_servo
+        for t in range(T):
+            # a_{t+1} = tanh(M [a_t; q_t] + b); targets = mid + half * motors
+            np.dot(M, z, out=pre)
+            pre += b
+            np.tanh(pre, out=z[:n_a])
+            np.multiply(motors, half, out=u)
+            u += mid
+            if ramp:
+                # intvelocity servo: the set point (act) heads for the target at
+                # a velocity reaching it within one control step, capped by ctrlrange
+                u -= act
+                u *= inv_dt
+                np.clip(u, -vmax, vmax, out=u)
+            ctrl[:] = u
+            step(m, d, nsub)
+            row = rec[t]
+            np.take(qpos, qadr, out=angles)
+            row[:12] = angles
+            if extra:
+                # touch sensors are evaluated at the start of the last substep
+                row[12:] = sdata[12:]
+        self._check_stable(d)
+        if extra:
+            rec[:, 12:] = rec[:, 12:] > 0.0  # binary foot contact
+        xy = np.array(d.xpos[self._torso, :2])
+        return Episode(
+            r_ex=self._r_ex(xy),
+            sensors=rec,
+            info={"xy": xy, "torso_z": float(d.xpos[self._torso, 2]), "time": float(d.time)},
+        )
+
+    def _check_stable(self, d: mujoco.MjData) -> None:
+        counts = d.warning.number
+        if counts.any():
+            names = [mujoco.mjtWarning(i).name for i in np.flatnonzero(counts)]
+            raise SimulationUnstableError(
+                f"{self.name}: MuJoCo reported {', '.join(names)} during the episode "
+                f"(t = {d.time:.3f} s); the result is not a valid reward"
+            )
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+            raise SimulationUnstableError(
+                f"{self.name}: the simulation state became non-finite (t = {d.time:.3f} s)"
+            )
+
+    def evaluate_batch(
+        self,
+        thetas: Any,
+        seeds: Sequence[int] | None = None,
+        *,
+        n_jobs: int | None = None,
+    ) -> list[Episode]:
+        """Evaluate a population on ``n_jobs`` threads (default: all usable cores).
+
+        MuJoCo releases the GIL in ``mj_step``; each thread owns one MjData, so
+        the episodes are the same as :meth:`evaluate` row by row, bit for bit.
+        """
+        arr = self.check_thetas(thetas)
+        n = arr.shape[0]
+        if seeds is None:
+            seeds = [0] * n
+        seeds = [check_int(s, "seeds[i]", minimum=0) for s in seeds]
+        if len(seeds) != n:
+            raise ValueError(f"seeds must have one entry per row of thetas ({n}), got {len(seeds)}")
+        jobs = _default_jobs() if n_jobs is None else check_int(n_jobs, "n_jobs", minimum=1)
+        jobs = min(jobs, n)
+        if jobs <= 1:
+            return [self._episode(row, s) for row, s in zip(arr, seeds)]
+        with ThreadPoolExecutor(max_workers=jobs) as pool:
+            return list(pool.map(self._episode, arr, seeds))
+
+
+# ----------------------------------------------------------------------------
+# Locomotion: modular CPG
+#: tripods of the initial oscillator phase: +1 for L1, R2, L3 and -1 for the rest
+_TRIPOD = np.array([1.0, -1.0, -1.0, 1.0, 1.0, -1.0])
+_IPSI = ((0, 2), (2, 4), (1, 3), (3, 5))  # L1-L2, L2-L3, R1-R2, R2-R3
+_CONTRA = ((0, 1), (2, 3), (4, 5))  # L1-R1, L2-R2, L3-R3
+#: initial oscillator activation (o1 of the module; o2 and the motors start at 0)
+CPG_A0 = 0.5
+
+#: flat layout of the 32 CPG parameters: name -> (slice, shape)
+CPG_LAYOUT = {
+    "W": (slice(0, 16), (4, 4)),  # within-module weights W[i, j]: neuron j -> i
+    "b": (slice(16, 20), (4,)),  # biases of (o1, o2, m_thc, m_fti)
+    "C_ipsi": (slice(20, 24), (2, 2)),  # neighbour oscillator j -> own oscillator i
+    "C_contra": (slice(24, 28), (2, 2)),  # opposite leg's oscillator j -> oscillator i
+    "S": (slice(28, 32), (2, 2)),  # own joint angle j (normalised) -> motor i
+}
+
+
+def cpg_matrices(
+    theta: np.ndarray, mid: np.ndarray, half: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The whole six-leg CPG as one recurrent layer ``a <- tanh(M [a; q] + b)``.
+
+    Each leg module has four tanh neurons (o1, o2: oscillator; m_thc, m_fti:
+    motor neurons whose outputs in [-1, 1] are the ThC and FTi targets mapped
+    onto the joint ranges). For leg i with neighbours N_ipsi(i) (front/back on
+    the same side) and contralateral leg c(i)::
+
+        o_i(t+1) = tanh(W_oo o_i + W_om m_i + b_o + C_ipsi sum_{j in N_ipsi(i)} o_j
+                        + C_contra o_c(i))
+        m_i(t+1) = tanh(W_mo o_i + W_mm m_i + b_m + S s_i)
+
+    with s_i = (q_i - mid) / half the leg's two joint angles normalised to
+    [-1, 1]. The same 32 numbers (layout :data:`CPG_LAYOUT`) serve all six
+    modules. Global neuron order: the 12 oscillators (leg-major) then the 12
+    motors in actuator order (L1 ThC, L1 FTi, R1 ThC, ...), so the motors are
+    the last 12 neurons.
+
+    Returns ``M`` (24, 36), ``b`` (24,) and the initial state ``a0`` (24,):
+    o1 = +-CPG_A0 for the two tripods (L1, R2, L3 vs R1, L2, R3), 0 elsewhere.
+    """
+    p = {k: theta[s].reshape(shape) for k, (s, shape) in CPG_LAYOUT.items()}
+    W, C_ipsi, C_contra, S = p["W"], p["C_ipsi"], p["C_contra"], p["S"]
+    M = np.zeros((24, 36))
+    b = np.zeros(24)
+
+    def g(leg: int, n: int) -> int:  # global index of neuron n of a leg module
+        return 2 * leg + n if n < 2 else 12 + 2 * leg + (n - 2)
+
+    for i in range(6):
+        idx = [g(i, n) for n in range(4)]
+        M[np.ix_(idx, idx)] += W
+        b[idx] = p["b"]
+        osc = idx[:2]
+        mot = idx[2:]
+        # s = q / half - mid / half: the scale goes into M, the offset into b
+        cols = [24 + 2 * i, 24 + 2 * i + 1]
+        M[np.ix_(mot, cols)] += S / half[2 * i : 2 * i + 2]
+        b[mot] -= S @ (mid[2 * i : 2 * i + 2] / half[2 * i : 2 * i + 2])
+        for pairs, C in ((_IPSI, C_ipsi), (_CONTRA, C_contra)):
+            for a_, b_ in pairs:
+                if i in (a_, b_):
+                    j = b_ if i == a_ else a_
+                    M[np.ix_(osc, [g(j, 0), g(j, 1)])] += C
+    a0 = np.zeros(24)
+    a0[0:12:2] = CPG_A0 * _TRIPOD
+    return M, b, a0
+
+
+def handset_cpg_theta(
+    period_steps: float = 40.0, gain: float = 1.3, motor_gain: float = 2.0
+) -> np.ndarray:
+    """A hand-set tripod gait: an SO(2) oscillator per leg driving ThC and FTi.
+
+    W_oo = gain [[cos phi, sin phi], [-sin phi, cos phi]] with phi = 2 pi /
+    ``period_steps`` makes (o1, o2) rotate (Pasemann's SO(2) network) with
+    dThC/dt proportional to o2; the motors copy m_thc = tanh(motor_gain o1),
+    m_fti = tanh(motor_gain o2), so a foot is lifted while it swings forward and
+    pushes back on the ground. Anti-phase tripods come from :data:`CPG_A0`.
+    """
+    phi = 2 * math.pi / period_steps
+    theta = np.zeros(32)
+    W = np.zeros((4, 4))
+    W[:2, :2] = gain * np.array([[math.cos(phi), math.sin(phi)], [-math.sin(phi), math.cos(phi)]])
+    W[2, 0] = motor_gain
+    W[3, 1] = motor_gain
+    theta[CPG_LAYOUT["W"][0]] = W.ravel()
+    return theta
+
+
+class HexapodLocomotion(_HexapodTask):
+    """"hexapod-locomotion": the YARS hexapod learns to walk on a plane.
+
+    12 position-controlled joints (ThC and FTi per leg, YARS ranges +-35 deg
+    and -15..25 deg: it cannot flip over), 18 sensors (12 joint angles in rad,
+    then 6 binary foot contacts), modular CPG controller of 32 parameters
+    (:func:`cpg_matrices`). Physics at 100 Hz, control at 10 Hz (YARS
+    hexapod_low.xml), so T = 1000 control steps = 100 s.
+
+    R_ex = sqrt(x_T^2 + y_T^2), the torso's xy distance from the origin (its
+    start) at t = T (paper eq. for R_ex of this section). The intrinsic reward
+    uses the 12 joint angles (:attr:`intrinsic_columns`); ``sensor_ranges`` are
+    the joint limits (and (0, 1) for contacts).
+
+    ``reward_scale`` = v_max T dt_control with v_max = 0.75 rad/s (YARS servo
+    velocity cap) x 1.6 m (ThC axis to foot): a foot in stance cannot sweep the
+    torso faster than that, so R_ex <= reward_scale.
+
+    Parameters
+    ----------
+    horizon : int
+        Control steps T (paper: 1000).
+    start_noise : float
+        Std (rad) of a seeded perturbation of the initial joint angles (0: the
+        paper's fixed start, ``seed`` ignored).
+    """
+
+    name = "hexapod-locomotion"
+    n_params = 32
+    _n_neurons = 24
+    _v_max = hm.LOCOMOTION["velocity_max"] * 1.6
+
+    def __init__(self, horizon: int = 1000, start_noise: float = 0.0) -> None:
+        self._build(hm.locomotion_xml(), hm.LOCOMOTION["control_dt"], horizon, start_noise)
+        legs = hm.LEGS
+        self.sensor_names = tuple(f"{leg}_{j}" for leg in legs for j in ("thc", "fti")) + tuple(
+            f"{leg}_contact" for leg in legs
+        )
+        self.sensor_ranges = np.vstack([self.joint_ranges, np.tile([0.0, 1.0], (6, 1))])
+
+    @property
+    def intrinsic_columns(self) -> tuple[int, ...]:
+        return tuple(range(12))
+
+    def _controller(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return cpg_matrices(theta, self._mid, self._half)
+
+    def _r_ex(self, xy: np.ndarray) -> float:
+        return float(math.hypot(xy[0], xy[1]))
+
+
+class HexapodRescue(_HexapodTask):
+    """"hexapod-rescue": the LpzRobots hexapod escapes from a trap.
+
+    12 active hip joints (position servos: input the desired next angle,
+    output the measured one) and 16 passive spring DoF (knee and ankle per
+    leg, two per whisker), hind legs 10 % longer, lower leg 0.45 m; a square
+    trap of inner half-side ``trap_radius`` whose walls are ``wall_height``
+    high. Control every 0.02 s, so T = 1250 steps = 25 s.
+
+    Controller (paper): a_{t+1} = tanh(W s_t + v), s_t the 12 joint angles
+    normalised to [-1, 1] by the joint ranges (as LpzRobots' servos report
+    them), a_{t+1} mapped onto the joint ranges as the next targets.
+    ``theta`` = [W row-major (12 x 12, W[i, j]: sensor j -> motor i); v (12)],
+    156 parameters. Sensors (recorded, radians): the 12 joint angles.
+
+    R_ex = max(0, sqrt(x_T^2 + y_T^2) - r), r = ``trap_radius``.
+    ``reward_scale`` = 1 m/s x T x 0.02 s (25 m at T = 1250): above the fastest
+    gaits of the paper (R_ex = 20 m was its "fast" threshold).
+
+    Parameters
+    ----------
+    wall_height : float
+        Trap wall height h in m, 0 <= h <= 1 (paper: 0, 0.1, 0.2).
+    horizon : int
+        Control steps T (paper: 1250).
+    trap_radius : float
+        r in m (default :data:`hexapod_models.RESCUE` ``["trap_radius"]`` = 1.5).
+    start_noise : float
+        As for the locomotion task.
+    """
+
+    name = "hexapod-rescue"
+    n_params = 156
+    _n_neurons = 12
+    _v_max = 1.0
+
+    def __init__(
+        self,
+        wall_height: float = 0.0,
+        horizon: int = 1250,
+        trap_radius: float = hm.RESCUE["trap_radius"],
+        start_noise: float = 0.0,
+    ) -> None:
+        self.wall_height = check_real(wall_height, "wall_height", minimum=0.0, maximum=1.0)
+        self.trap_radius = check_real(trap_radius, "trap_radius", minimum=1.0, maximum=50.0)
+        xml = hm.rescue_xml(self.wall_height, self.trap_radius)
+        self._build(xml, hm.RESCUE["control_dt"], horizon, start_noise)
+        self.sensor_names = tuple(f"{leg}_{j}" for leg in hm.LEGS for j in ("ud", "fb"))
+        self.sensor_ranges = self.joint_ranges.copy()
+
+    def _controller(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        W = theta[:144].reshape(12, 12)
+        v = theta[144:]
+        M = np.zeros((12, 24))
+        # s = (q - mid) / half: fold the scale into M, the offset into b
+        M[:, 12:] = W / self._half
+        b = v - W @ (self._mid / self._half)
+        return M, b, np.zeros(12)
+
+    def _r_ex(self, xy: np.ndarray) -> float:
+        return max(0.0, float(math.hypot(xy[0], xy[1])) - self.trap_radius)
