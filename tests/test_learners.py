@@ -272,6 +272,22 @@ def test_pgpe_solves_shifted_quadratic_from_defaults(seed):
     np.testing.assert_allclose(opt.mu, SHIFT, atol=1e-3)
 
 
+def rosenbrock(thetas):
+    x, y = thetas[:, 0], thetas[:, 1]
+    return -(100.0 * (y - x**2) ** 2 + (1.0 - x) ** 2)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the paper's PGPE stalls in Rosenbrock's curved valley: sigma collapses and the "
+    "max-reward normalisation shrinks the mu step (see docs/learners.md)",
+)
+def test_pgpe_solves_rosenbrock_2d_from_defaults():
+    for seed in range(2):
+        opt = _solve(rosenbrock, PGPE(mu_init=[-1.2, 1.0], seed=seed), 5000)
+        assert -rosenbrock(opt.mu[None])[0] < 1e-2  # from 24.2 at the classic start
+
+
 # -- random search (ARS V1 / V1-t) --------------------------------------------------------
 
 

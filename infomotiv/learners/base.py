@@ -232,7 +232,8 @@ class Learner(ParamsMixin, abc.ABC):
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             new = self._update(thetas, r)
         for key, value in new.items():
-            if not np.isfinite(value).all():
+            ok = math.isfinite(value) if isinstance(value, float) else np.isfinite(value).all()
+            if not ok:
                 raise ValueError(
                     f"rewards produced a non-finite {key} (overflow: rewards too large?); "
                     "the learner is unchanged and the ask is still pending"
