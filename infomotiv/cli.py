@@ -228,5 +228,10 @@ def _jsonable(v: Any) -> bool:
     return True
 
 
+from .tasks.render import render_command  # noqa: E402  (hexapod issue: `infomotiv render`)
+
+main.add_command(render_command)
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()

@@ -221,7 +221,7 @@ class _HexapodTask(Task):
         jobs = _default_jobs() if n_jobs is None else check_int(n_jobs, "n_jobs", minimum=1)
         jobs = min(jobs, n)
         if jobs <= 1:
-            return [self._episode(row, s) for row, s in zip(arr, seeds)]
+            return [self._episode(row, s) for row, s in zip(arr, seeds, strict=True)]
         with ThreadPoolExecutor(max_workers=jobs) as pool:
             return list(pool.map(self._episode, arr, seeds))
 
@@ -318,7 +318,7 @@ def handset_cpg_theta(
 
 
 class HexapodLocomotion(_HexapodTask):
-    """"hexapod-locomotion": the YARS hexapod learns to walk on a plane.
+    """Task "hexapod-locomotion": the YARS hexapod learns to walk on a plane.
 
     12 position-controlled joints (ThC and FTi per leg, YARS ranges +-35 deg
     and -15..25 deg: it cannot flip over), 18 sensors (12 joint angles in rad,
@@ -369,7 +369,7 @@ class HexapodLocomotion(_HexapodTask):
 
 
 class HexapodRescue(_HexapodTask):
-    """"hexapod-rescue": the LpzRobots hexapod escapes from a trap.
+    """Task "hexapod-rescue": the LpzRobots hexapod escapes from a trap.
 
     12 active hip joints (position servos: input the desired next angle,
     output the measured one) and 16 passive spring DoF (knee and ankle per

@@ -139,7 +139,8 @@ def _floor(size: float) -> str:
     return (
         f'    <geom name="floor" type="plane" size="{size:g} {size:g} 0.1" material="grid" '
         f'contype="1" conaffinity="2"/>\n'
-        '    <light pos="0 0 8" dir="0 0 -1" directional="true"/>\n'
+        '    <light pos="0 0 8" dir="0 0 -1" directional="true" castshadow="false"/>\n'
+        '    <light pos="2 -2 6" dir="-0.3 0.3 -1" cutoff="60" exponent="2"/>\n'
     )
 
 
@@ -315,8 +316,9 @@ RESCUE = {
 
 def _tilt(u: np.ndarray, down_angle: float) -> np.ndarray:
     """Unit vector: horizontal direction u pitched down by down_angle."""
-    return np.array([u[0] * math.cos(down_angle), u[1] * math.cos(down_angle),
-                     -math.sin(down_angle)])
+    return np.array(
+        [u[0] * math.cos(down_angle), u[1] * math.cos(down_angle), -math.sin(down_angle)]
+    )
 
 
 def rescue_xml(wall_height: float = 0.0, trap_radius: float | None = None) -> str:
@@ -434,12 +436,18 @@ def rescue_xml(wall_height: float = 0.0, trap_radius: float | None = None) -> st
         pitch = math.pi / 10  # pointing forward, pi/10 up
         spread = c["whisker_spread"]
         d1 = np.array(
-            [math.cos(pitch) * math.cos(spread), n * math.cos(pitch) * math.sin(spread),
-             math.sin(pitch)]
+            [
+                math.cos(pitch) * math.cos(spread),
+                n * math.cos(pitch) * math.sin(spread),
+                math.sin(pitch),
+            ]
         )
         d2 = np.array(
-            [math.cos(2 * pitch) * math.cos(2 * spread),
-             n * math.cos(2 * pitch) * math.sin(2 * spread), math.sin(2 * pitch)]
+            [
+                math.cos(2 * pitch) * math.cos(2 * spread),
+                n * math.cos(2 * pitch) * math.sin(2 * spread),
+                math.sin(2 * pitch),
+            ]
         )
         ks, kd = c["whisker_stiffness"], c["whisker_damping"]
         lim = c["whisker_limit"]

@@ -1,0 +1,298 @@
+"""Pictures of MuJoCo tasks: ``infomotiv render hexapod-rescue --wall-height 0.2 --out x.png``.
+
+:func:`render_task` draws a task's ``model`` after it has settled for a moment
+under the zero controller. It renders offscreen with ``mujoco.Renderer``; the
+OpenGL backend is fixed when ``mujoco`` is imported (environment variable
+``MUJOCO_GL``) and a failed GLFW start can abort the process, so each backend
+is tried in a child process: ``MUJOCO_GL`` if set (else ``glfw`` if there is a
+``DISPLAY``), then ``egl`` (GPU or Mesa's EGL) and ``osmesa`` (software). Where no
+OpenGL works, it falls back to a schematic top and side view drawn with
+matplotlib from the model's geom positions, and says so (``method`` and
+``reason`` of the returned dict; the CLI prints them). It never crashes for
+lack of a display.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import struct
+import subprocess
+import sys
+import tempfile
+import zlib
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+
+__all__ = ["render_task", "render_command", "write_png"]
+
+_BACKENDS = ("egl", "osmesa")
+
+
+def write_png(path: str | Path, rgb: np.ndarray) -> None:
+    """Write an (h, w, 3) uint8 image as PNG, atomically (temp file + os.replace)."""
+    img = np.ascontiguousarray(rgb, dtype=np.uint8)
+    if img.ndim != 3 or img.shape[2] != 3:
+        raise ValueError(f"rgb must have shape (height, width, 3), got {img.shape}")
+    h, w, _ = img.shape
+    raw = b"".join(b"\x00" + img[i].tobytes() for i in range(h))  # filter 0 per row
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return (
+            struct.pack(">I", len(data))
+            + kind
+            + data
+            + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+        )
+
+    png = (
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+        + chunk(b"IDAT", zlib.compress(raw, 6))
+        + chunk(b"IEND", b"")
+    )
+    _atomic_write(Path(path), png)
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _settled(task: Any, seconds: float = 1.0):
+    """MjData after ``seconds`` under the zero controller (servos at mid-range)."""
+    import mujoco
+
+    m = task.model
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    n = int(round(seconds / task.control_dt))
+    for _ in range(n):
+        if m.na:  # rate-limited servos: ctrl is the set point's velocity
+            d.ctrl[:] = np.clip((task._mid - d.act) / task.control_dt, -1.0, 1.0)
+        else:
+            d.ctrl[:] = task._mid
+        mujoco.mj_step(m, d, task.n_substeps)
+    return d
+
+
+def _camera(task: Any, d: Any):
+    import mujoco
+
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    torso = task.model.geom("torso").id
+    extent = float(np.linalg.norm(task.model.geom_size[torso]))  # the floor spoils stat.extent
+    trap = getattr(task, "trap_radius", None)
+    cam.lookat[:] = d.xpos[task._torso]
+    cam.lookat[2] = 0.2
+    cam.distance = 2.6 * trap if trap else 4.0 * extent
+    cam.azimuth = 135.0
+    cam.elevation = -30.0
+    return cam
+
+
+def _render_here(name: str, params: dict, out: Path, width: int, height: int) -> None:
+    """Render in this process with its MUJOCO_GL backend; raises on failure."""
+    import mujoco
+
+    from . import get
+
+    task = get(name, **params)
+    d = _settled(task)
+    with mujoco.Renderer(task.model, height, width) as renderer:
+        renderer.update_scene(d, camera=_camera(task, d))
+        rgb = renderer.render()
+    write_png(out, rgb)
+
+
+def _worker() -> None:  # entry of the child process
+    spec = json.loads(sys.argv[1])
+    _render_here(spec["name"], spec["params"], Path(spec["out"]), spec["width"], spec["height"])
+
+
+def _render_child(backend: str, name: str, params: dict, out: Path, w: int, h: int) -> str | None:
+    """Render in a child process with MUJOCO_GL=backend; None on success, else why not."""
+    spec = json.dumps({"name": name, "params": params, "out": str(out), "width": w, "height": h})
+    env = {**os.environ, "MUJOCO_GL": backend}
+    if backend == "egl":
+        env.setdefault("PYOPENGL_PLATFORM", "egl")
+    elif backend == "osmesa":
+        env.setdefault("PYOPENGL_PLATFORM", "osmesa")
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-c", "from infomotiv.tasks.render import _worker; _worker()", spec],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return f"{backend}: {exc}"
+    if proc.returncode == 0 and out.exists():
+        return None
+    lines = (proc.stderr or proc.stdout or "").strip().splitlines()
+    return f"{backend}: {lines[-1] if lines else f'exit status {proc.returncode}'}"
+
+
+def _schematic(task: Any, out: Path, width: int, height: int, reason: str) -> None:
+    """Top and side view of the settled model's geoms (matplotlib, Agg)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+    import mujoco
+    from matplotlib.patches import Rectangle
+
+    m = task.model
+    d = _settled(task)
+    fig, axes = plt.subplots(1, 2, figsize=(width / 100, height / 100), dpi=100)
+    for ax, (i, j), title in zip(
+        axes, ((0, 1), (0, 2)), ("top view (x, y)", "side view (x, z)"), strict=True
+    ):
+        for g in range(m.ngeom):
+            kind = m.geom_type[g]
+            if kind == mujoco.mjtGeom.mjGEOM_PLANE or m.geom_group[g] >= 3:
+                continue
+            pos, mat, size = d.geom_xpos[g], d.geom_xmat[g].reshape(3, 3), m.geom_size[g]
+            if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+                a, b = pos + mat[:, 2] * size[1], pos - mat[:, 2] * size[1]
+                ax.plot([a[i], b[i]], [a[j], b[j]], lw=max(1.0, 300 * size[0] / 4), color="C0")
+            elif kind == mujoco.mjtGeom.mjGEOM_BOX:
+                # axis-aligned extent of the (possibly rotated) box
+                half = np.abs(mat) @ size
+                name = m.geom(g).name
+                color = "C3" if name.startswith("wall") else "C1"
+                ax.add_patch(
+                    Rectangle(
+                        (pos[i] - half[i], pos[j] - half[j]),
+                        2 * half[i],
+                        2 * half[j],
+                        color=color,
+                        alpha=0.6,
+                    )
+                )
+        if j == 2:
+            ax.axhline(0.0, color="k", lw=0.8)
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        ax.set_title(title, fontsize=9)
+    fig.suptitle(f"{task!r}\nschematic fallback: {reason}", fontsize=7)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".png")
+    os.close(fd)
+    try:
+        fig.savefig(tmp, format="png")
+        os.replace(tmp, out)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def render_task(
+    name: str,
+    out: str | Path,
+    *,
+    width: int = 640,
+    height: int = 480,
+    backend: str | None = None,
+    **params: Any,
+) -> dict[str, Any]:
+    """Render task ``name`` (made with ``params``) to the PNG file ``out``.
+
+    Parameters
+    ----------
+    name : str
+        A registered task with a ``model`` (``"hexapod-rescue"``, ...).
+    out : path
+        PNG written atomically.
+    width, height : int
+        Image size in pixels.
+    backend : {"auto", "mujoco", "schematic"}, optional
+        "auto" (default): offscreen MuJoCo, trying the process's MUJOCO_GL then
+        egl and osmesa in child processes, else the schematic; "mujoco": fail
+        if no OpenGL works; "schematic": the matplotlib drawing only.
+
+    Returns
+    -------
+    dict with ``out``, ``method`` ("mujoco" or "schematic") and ``reason``
+    (why OpenGL rendering was not used, or None).
+    """
+    from .._validation import check_choice, check_int
+    from . import get
+
+    width = check_int(width, "width", minimum=16)
+    height = check_int(height, "height", minimum=16)
+    backend = check_choice(backend or "auto", "backend", ("auto", "mujoco", "schematic"))
+    out = Path(out)
+    task = get(name, **params)  # validates name and params before any rendering
+    if not hasattr(task, "model"):
+        raise ValueError(f"task {name!r} has no MuJoCo model to render")
+    reasons: list[str] = []
+    if backend != "schematic":
+        # Each try runs in a child process: the backend is fixed at import of
+        # mujoco, and a failed GLFW start can abort the whole process.
+        current = os.environ.get("MUJOCO_GL", "").lower()
+        tries = [current] if current else (["glfw"] if os.environ.get("DISPLAY") else [])
+        tries += [b for b in _BACKENDS if b not in tries]
+        for b in tries:
+            why = _render_child(b, name, params, out, width, height)
+            if why is None:
+                return {"out": str(out), "method": "mujoco", "reason": None, "backend": b}
+            reasons.append(why)
+        if backend == "mujoco":
+            raise RuntimeError("no OpenGL backend could render: " + "; ".join(reasons))
+    reason = "; ".join(reasons) if reasons else "schematic requested"
+    _schematic(task, out, width, height, "no OpenGL" if reasons else reason)
+    return {"out": str(out), "method": "schematic", "reason": reason}
+
+
+@click.command("render")
+@click.argument("name")
+@click.option("--out", "-o", required=True, type=click.Path(dir_okay=False), help="PNG file.")
+@click.option("--wall-height", type=float, help="Trap wall height in m (hexapod-rescue).")
+@click.option("--width", type=int, default=640, show_default=True)
+@click.option("--height", type=int, default=480, show_default=True)
+@click.option(
+    "--backend",
+    type=click.Choice(["auto", "mujoco", "schematic"]),
+    default="auto",
+    show_default=True,
+    help="auto: offscreen MuJoCo, else a schematic drawing.",
+)
+@click.option("--param", "params", multiple=True, metavar="NAME=VALUE", help="Task parameter.")
+def render_command(
+    name: str,
+    out: str,
+    wall_height: float | None,
+    width: int,
+    height: int,
+    backend: str,
+    params: tuple[str, ...],
+) -> None:
+    """Render task NAME (e.g. hexapod-rescue) to a PNG picture."""
+    from ..cli import parse_param  # lazy: cli imports this module
+
+    kw = dict(parse_param(p) for p in params)
+    if wall_height is not None:
+        kw["wall_height"] = wall_height
+    try:
+        res = render_task(name, out, width=width, height=height, backend=backend, **kw)
+    except (ValueError, TypeError, KeyError, RuntimeError) as exc:
+        raise click.ClickException(str(exc)) from exc
+    click.echo(f"wrote {res['out']} ({res['method']})")
+    if res["method"] == "schematic":
+        click.echo(f"OpenGL rendering unavailable, drew a schematic instead: {res['reason']}")

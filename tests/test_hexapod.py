@@ -1,0 +1,371 @@
+"""Tests of the MuJoCo hexapod tasks (paper sections "Hexapod locomotion/self-rescue")."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from infomotiv import tasks
+from infomotiv.tasks import hexapod_models as hm
+from infomotiv.tasks.hexapod import (
+    _CONTRA,
+    _IPSI,
+    CPG_A0,
+    CPG_LAYOUT,
+    SimulationUnstableError,
+    cpg_matrices,
+    handset_cpg_theta,
+)
+
+
+@pytest.fixture(scope="module")
+def loco():
+    return tasks.get("hexapod-locomotion")
+
+
+@pytest.fixture(scope="module")
+def rescue0():
+    return tasks.get("hexapod-rescue", wall_height=0.0)
+
+
+@pytest.fixture(scope="module")
+def rescue2():
+    return tasks.get("hexapod-rescue", wall_height=0.2)
+
+
+def _hinges(model):
+    return [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+
+
+def test_registry_and_interface(loco, rescue0):
+    assert {"hexapod-locomotion", "hexapod-rescue"} <= set(tasks.available())
+    assert isinstance(loco.model, mujoco.MjModel)
+    assert loco.n_params == 32 and loco.horizon == 1000
+    assert rescue0.n_params == 156 and rescue0.horizon == 1250
+    # 1250 control steps are 25 s; 1000 locomotion steps at 10 Hz are 100 s
+    assert rescue0.horizon * rescue0.control_dt == pytest.approx(25.0)
+    assert loco.horizon * loco.control_dt == pytest.approx(100.0)
+    assert loco.get_params() == {"horizon": 1000, "start_noise": 0.0}
+
+
+def test_locomotion_counts(loco):
+    m = loco.model
+    assert m.nu == 12
+    hinges = _hinges(m)
+    assert len(hinges) == 12  # every hinge is actuated
+    assert sorted(m.actuator_trnid[:, 0]) == sorted(hinges)
+    assert len(loco.sensor_names) == 18 and m.nsensor == 18
+    assert loco.intrinsic_columns == tuple(range(12))
+    # joint limits (YARS deflections) are the sensor ranges of the angle columns
+    thc = np.deg2rad([-35, 35])
+    fti = np.deg2rad([-15, 25])
+    expect = np.array([thc, fti] * 6)
+    np.testing.assert_allclose(loco.sensor_ranges[:12], expect)
+    np.testing.assert_allclose(loco.sensor_ranges[12:], np.tile([0.0, 1.0], (6, 1)))
+    # YARS masses: body 2 kg, per leg 0.2 + 0.15 + 0.1 kg
+    assert mujoco.mj_getTotalmass(m) == pytest.approx(2.0 + 6 * 0.45)
+
+
+def test_rescue_counts_and_geometry(rescue0):
+    m = rescue0.model
+    assert m.nu == 12 and m.nsensor == 12 and len(rescue0.sensor_names) == 12
+    hinges = set(_hinges(m))
+    active = set(m.actuator_trnid[:, 0])
+    passive = hinges - active
+    assert len(active) == 12 and len(passive) == 16
+    names = sorted(m.joint(j).name for j in passive)
+    assert sum(n.endswith("_knee") for n in names) == 6
+    assert sum(n.endswith("_ankle") for n in names) == 6
+    assert sum(n.startswith("w") for n in names) == 4
+    assert all(m.jnt_stiffness[j] > 0 for j in passive)  # springs
+    assert all(m.jnt_stiffness[j] == 0 for j in active)
+
+    def seg_len(name):  # capsule: fromto length = 2 * half-length
+        return 2 * m.geom_size[m.geom(name).id, 1]
+
+    for leg in hm.LEGS:
+        factor = 1.1 if leg.endswith("3") else 1.0  # hind legs 10 % longer
+        lower = seg_len(f"{leg}_tibia") + seg_len(f"{leg}_tarsus")
+        assert lower == pytest.approx(0.45 * factor)  # paper: lower leg 0.45 m
+        assert seg_len(f"{leg}_coxa") == pytest.approx(0.30 * factor)
+    # LpzRobots total mass 1 kg = trunk 0.7 + 12 x 0.025 (legs); tarsi and
+    # whisker segments add legmass / 10 each
+    assert mujoco.mj_getTotalmass(m) == pytest.approx(1.0 + 10 * 0.0025)
+
+
+def _foot(model, data, leg):
+    name = f"{leg}_tarsus"
+    gid = model.geom(name).id
+    axis = data.geom_xmat[gid].reshape(3, 3)[:, 2] * model.geom_size[gid, 1]
+    ends = data.geom_xpos[gid] + np.array([axis, -axis])
+    return ends[np.argmin(ends[:, 2])].copy()  # the lower end of the tarsus
+
+
+@pytest.mark.parametrize("task_name", ["hexapod-locomotion", "hexapod-rescue"])
+def test_joint_sign_convention(task_name):
+    """Positive swing angle moves every foot forward, positive lift raises it."""
+    task = tasks.get(task_name)
+    m = task.model
+    d = mujoco.MjData(m)
+    for k, leg in enumerate(hm.LEGS):
+        # (lift joint index, swing joint index) in actuator order
+        swing, lift = (
+            (2 * k, 2 * k + 1)
+            if task_name.endswith("locomotion")
+            else (
+                2 * k + 1,
+                2 * k,
+            )
+        )
+        for j, axis, sign in ((swing, 0, 1.0), (lift, 2, 1.0)):
+            mujoco.mj_resetData(m, d)
+            mujoco.mj_kinematics(m, d)
+            p0 = _foot(m, d, leg)
+            d.qpos[task._qadr[j]] = 0.1
+            mujoco.mj_kinematics(m, d)
+            p1 = _foot(m, d, leg)
+            assert sign * (p1[axis] - p0[axis]) > 0.01, (leg, j)
+
+
+def test_zero_controller_stands(loco, rescue2):
+    for task, z_min in ((loco, 0.25), (rescue2, 0.2)):
+        task_short = type(task)(**{**task.get_params(), "horizon": 200})
+        ep = task_short.evaluate(np.zeros(task.n_params))
+        # standing: the torso stays well above the floor (its half-height is
+        # 0.15 / 0.0625 m), hardly moves, and the feet carry it
+        assert ep.info["torso_z"] > z_min
+        assert np.hypot(*ep.info["xy"]) < 0.3
+        d = task_short._local.data
+        up = d.xmat[task_short._torso].reshape(3, 3)[:, 2]
+        assert up[2] > 0.99
+    ep = type(loco)(horizon=50).evaluate(np.zeros(32))
+    assert (ep.sensors[-1, 12:] == 1.0).all()  # all six feet on the ground
+
+
+def test_handset_cpg_walks_forward():
+    task = tasks.get("hexapod-locomotion", horizon=300)  # 30 s
+    ep = task.evaluate(handset_cpg_theta())
+    x, y = ep.info["xy"]
+    assert x > 10.0 and abs(y) < 0.2 * x  # forward, roughly straight
+    assert ep.r_ex == pytest.approx(math.hypot(x, y))
+    assert ep.r_ex <= task.reward_scale
+    # a tripod: L1 and R1 swing in anti-phase, L1 and R2 in phase
+    s = ep.sensors[50:]
+    assert np.corrcoef(s[:, 0], s[:, 2])[0, 1] < -0.8
+    assert np.corrcoef(s[:, 0], s[:, 6])[0, 1] > 0.8
+    # contacts are binary and alternate between tripods
+    c = ep.sensors[:, 12:]
+    assert set(np.unique(c)) <= {0.0, 1.0}
+    assert 0.1 < c.mean() < 0.95
+    # the time-reversed gait (period -40) walks backward
+    ep_back = task.evaluate(handset_cpg_theta(period_steps=-40.0))
+    assert ep_back.info["xy"][0] < -10.0
+
+
+def _reference_cpg_step(theta, a, q, mid, half):
+    """One CPG update written leg by leg from the docstring's equations."""
+    p = {k: theta[s].reshape(shape) for k, (s, shape) in CPG_LAYOUT.items()}
+    osc = a[:12].reshape(6, 2)
+    mot = a[12:].reshape(6, 2)
+    s = ((q - mid) / half).reshape(6, 2)
+    new_o = np.empty((6, 2))
+    new_m = np.empty((6, 2))
+    for i in range(6):
+        x = np.concatenate([osc[i], mot[i]])
+        pre = p["W"] @ x + p["b"]
+        for pairs, C in ((_IPSI, p["C_ipsi"]), (_CONTRA, p["C_contra"])):
+            for u, v in pairs:
+                if i == u:
+                    pre[:2] += C @ osc[v]
+                elif i == v:
+                    pre[:2] += C @ osc[u]
+        pre[2:] += p["S"] @ s[i]
+        new_o[i], new_m[i] = np.tanh(pre[:2]), np.tanh(pre[2:])
+    return np.concatenate([new_o.ravel(), new_m.ravel()])
+
+
+@given(st.integers(0, 2**32 - 1))
+def test_cpg_matrices_match_reference(seed):
+    rng = np.random.default_rng(seed)
+    theta = rng.normal(0, 2, 32)
+    a = rng.uniform(-1, 1, 24)
+    q = rng.uniform(-0.5, 0.5, 12)
+    mid = rng.uniform(-0.2, 0.2, 12)
+    half = rng.uniform(0.2, 1.0, 12)
+    M, b, a0 = cpg_matrices(theta, mid, half)
+    got = np.tanh(M @ np.concatenate([a, q]) + b)
+    np.testing.assert_allclose(got, _reference_cpg_step(theta, a, q, mid, half), atol=1e-12)
+    assert np.count_nonzero(a0) == 6 and np.allclose(np.abs(a0[0:12:2]), CPG_A0)
+
+
+def test_rescue_controller_is_tanh_of_normalised_angles(rescue0):
+    rng = np.random.default_rng(3)
+    theta = rng.normal(0, 2, 156)
+    q = rng.uniform(-0.3, 0.3, 12)
+    M, b, a0 = rescue0._controller(theta)
+    lo, hi = rescue0.joint_ranges.T
+    s = 2 * (q - lo) / (hi - lo) - 1
+    W, v = theta[:144].reshape(12, 12), theta[144:]
+    got = np.tanh(M @ np.concatenate([a0, q]) + b)
+    np.testing.assert_allclose(got, np.tanh(W @ s + v), atol=1e-12)
+
+
+def _gait_theta(k=2.0, c=0.5, sgn=-1.0):
+    """A hand-set reflex gait for the rescue hexapod: per leg, lift <- swing
+    and swing <- -lift (a feedback oscillator through the servos), neighbours
+    pushed to anti-phase."""
+    W = np.zeros((12, 12))
+    for i in range(6):
+        W[2 * i, 2 * i + 1] = k * sgn
+        W[2 * i + 1, 2 * i] = -k * sgn
+    for a, b in _IPSI + _CONTRA:
+        for o in (0, 1):
+            W[2 * a + o, 2 * b + o] = W[2 * b + o, 2 * a + o] = -c
+    return np.concatenate([W.ravel(), np.zeros(12)])
+
+
+def test_trap_walls(rescue0, rescue2):
+    """With h = 0 random policies can leave the trap; with h = 0.2 they rarely do."""
+    rng = np.random.default_rng(0)
+    thetas = rng.normal(0, 2.0, (16, 156))  # PGPE's sigma_init = 2
+    eps0 = rescue0.evaluate_batch(thetas)
+    eps2 = rescue2.evaluate_batch(thetas)
+    r0 = np.array([ep.r_ex for ep in eps0])
+    r2 = np.array([ep.r_ex for ep in eps2])
+    for ep in eps0 + eps2:  # R_ex = max(0, |xy| - r)
+        assert ep.r_ex == pytest.approx(max(0.0, math.hypot(*ep.info["xy"]) - 1.5))
+    assert np.count_nonzero(r0 > 0) >= 2  # without walls, escape is possible
+    assert np.count_nonzero(r2 > 0) <= 1  # high walls: random policies rarely escape
+    assert np.count_nonzero(r2 > 0) < np.count_nonzero(r0 > 0)
+    # the walls stop the robot: nobody gets farther with walls than the
+    # farthest episode without (same controllers, same start)
+    assert r2.max() <= r0.max() + 1e-9
+
+
+def test_render_png_and_cli(tmp_path):
+    from click.testing import CliRunner
+
+    from infomotiv.cli import main
+    from infomotiv.tasks.render import render_task
+
+    res = render_task("hexapod-rescue", tmp_path / "s.png", backend="schematic", wall_height=0.2)
+    assert res["method"] == "schematic"
+    assert (tmp_path / "s.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    out = tmp_path / "hexapod.png"
+    run = CliRunner().invoke(
+        main,
+        [
+            "render",
+            "hexapod-rescue",
+            "--wall-height",
+            "0.2",
+            "--out",
+            str(out),
+            "--width",
+            "160",
+            "--height",
+            "120",
+        ],
+    )
+    assert run.exit_code == 0, run.output
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "wrote" in run.output
+    bad = CliRunner().invoke(
+        main, ["render", "hexapod-rescue", "--wall-height", "3", "--out", str(tmp_path / "x.png")]
+    )
+    assert bad.exit_code == 1 and "wall_height" in bad.output
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_write_png_roundtrip(tmp_path):
+    import zlib
+
+    from infomotiv.tasks.render import write_png
+
+    rgb = np.random.default_rng(0).integers(0, 256, (5, 7, 3), dtype=np.uint8)
+    write_png(tmp_path / "a.png", rgb)
+    data = (tmp_path / "a.png").read_bytes()
+    # parse IHDR and IDAT independently of the writer
+    w, h = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+    assert (w, h) == (7, 5)
+    n = int.from_bytes(data[33:37], "big")
+    raw = zlib.decompress(data[41 : 41 + n])
+    rows = np.frombuffer(raw, np.uint8).reshape(5, 1 + 7 * 3)
+    assert (rows[:, 0] == 0).all()
+    np.testing.assert_array_equal(rows[:, 1:].reshape(5, 7, 3), rgb)
+    with pytest.raises(ValueError, match="rgb must have shape"):
+        write_png(tmp_path / "b.png", rgb[..., 0])
+
+
+def test_batch_equals_serial_and_deterministic():
+    task = tasks.get("hexapod-rescue", wall_height=0.1, horizon=150, start_noise=0.05)
+    rng = np.random.default_rng(1)
+    thetas = rng.normal(0, 2, (4, 156))
+    seeds = [0, 1, 2, 3]
+    serial = [task.evaluate(t, seed=s) for t, s in zip(thetas, seeds, strict=True)]
+    batch = task.evaluate_batch(thetas, seeds, n_jobs=2)
+    for a, b in zip(serial, batch, strict=True):
+        assert a.r_ex == b.r_ex
+        np.testing.assert_array_equal(a.sensors, b.sensors)
+        np.testing.assert_array_equal(a.info["xy"], b.info["xy"])
+    # start_noise draws from the seed: same seed same episode, other seed differs
+    again = task.evaluate(thetas[0], seed=0)
+    np.testing.assert_array_equal(again.sensors, serial[0].sensors)
+    other = task.evaluate(thetas[0], seed=5)
+    assert not np.array_equal(other.sensors, serial[0].sensors)
+    loco = tasks.get("hexapod-locomotion", horizon=40)
+    lt = rng.normal(0, 2, (3, 32))
+    for a, b in zip([loco.evaluate(t) for t in lt], loco.evaluate_batch(lt), strict=True):
+        np.testing.assert_array_equal(a.sensors, b.sensors)
+
+
+def test_sensors_within_ranges(loco):
+    task = type(loco)(horizon=100)
+    ep = task.evaluate(np.random.default_rng(2).normal(0, 2, 32))
+    assert ep.sensors.shape == (100, 18)
+    lo, hi = task.sensor_ranges.T
+    slack = 0.05  # soft joint limits may be exceeded slightly
+    assert (ep.sensors >= lo - slack).all() and (ep.sensors <= hi + slack).all()
+
+
+def test_validation_errors(loco):
+    with pytest.raises(ValueError, match="theta must have shape"):
+        loco.evaluate(np.zeros(31))
+    with pytest.raises(ValueError, match="NaN"):
+        loco.evaluate(np.full(32, np.nan))
+    with pytest.raises(TypeError, match="real numbers"):
+        loco.evaluate(["a"] * 32)
+    with pytest.raises(ValueError, match="thetas must have shape"):
+        loco.evaluate_batch(np.zeros((2, 33)))
+    with pytest.raises(ValueError, match="seeds"):
+        loco.evaluate_batch(np.zeros((2, 32)), seeds=[0])
+    with pytest.raises(ValueError, match="n_jobs"):
+        loco.evaluate_batch(np.zeros((2, 32)), n_jobs=0)
+    with pytest.raises(ValueError, match="seed"):
+        loco.evaluate(np.zeros(32), seed=-1)
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="wall_height"):
+            tasks.get("hexapod-rescue", wall_height=bad)
+    with pytest.raises(TypeError, match="wall_height"):
+        tasks.get("hexapod-rescue", wall_height="high")
+    with pytest.raises(ValueError, match="horizon"):
+        tasks.get("hexapod-locomotion", horizon=0)
+    with pytest.raises(ValueError, match="trap_radius"):
+        tasks.get("hexapod-rescue", trap_radius=0.2)
+    with pytest.raises(ValueError, match="start_noise"):
+        tasks.get("hexapod-rescue", start_noise=-1.0)
+
+
+def test_unstable_simulation_is_an_error():
+    task = tasks.get("hexapod-locomotion", horizon=30)
+    task.model.opt.timestep = 0.5  # far beyond the servos' stability limit
+    task.model.actuator_gainprm[:, 0] *= 1e4
+    task.model.actuator_biasprm[:, 1] *= 1e4
+    task.model.actuator_forcerange[:] *= 1e4
+    with pytest.raises(SimulationUnstableError, match="MuJoCo|non-finite"):
+        task.evaluate(handset_cpg_theta())
