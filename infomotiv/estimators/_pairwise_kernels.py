@@ -1,0 +1,101 @@
+"""Jitted fast path of the "pairwise" estimator with the binned inner estimator.
+
+The whole sum over sensor pairs runs in one call. Every column is binned
+once; a pair's joint code is ``code_k * b + code_l``, the same mixed-radix code
+:func:`~infomotiv.estimators._binned_kernels.joint_codes` forms for the two
+columns, and each pair's value is computed by the same kernels as the binned
+estimator, so the sum equals the loop over pairs with ``BinnedEstimator``.
+Results are in nats.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ._binned_kernels import (
+    _CODE_LIMIT,
+    _bin_index,
+    _mi_of_dense_table,
+    column_ranges,
+    dense_limit,
+    entropy_of_codes,
+    mi_of_codes,
+)
+
+__all__ = ["column_codes", "column_ranges", "pairwise_entropy", "pairwise_mi", "pairwise_pi"]
+
+
+@njit(cache=True)
+def column_codes(X, lo, hi, b):
+    """Bin index of every entry of X (n, d), as a (d, n) array; column j has
+    edges lo[j], hi[j] and ``b`` bins (binning rule of the binned estimator)."""
+    n, d = X.shape
+    C = np.empty((d, n), np.int64)
+    bb = np.int64(b)
+    bm = bb - 1.0
+    for j in range(d):
+        span = hi[j] - lo[j]
+        w = bb / span if span > 0 else 0.0
+        l0 = lo[j]
+        for i in range(n):
+            C[j, i] = _bin_index(X[i, j], l0, w, bm)
+    return C
+
+
+@njit(cache=True)
+def _pair(C, k, l, b):
+    return C[k] * b + C[l]
+
+
+@njit(cache=True)
+def pairwise_entropy(X, pairs, lo, hi, b):
+    """sum over pairs (k, l) of the plug-in H(X_k, X_l), in nats."""
+    C = column_codes(X, lo, hi, b)
+    bb = np.int64(b)
+    s = 0.0
+    for u in range(pairs.shape[0]):
+        s += entropy_of_codes(_pair(C, pairs[u, 0], pairs[u, 1], bb), bb * bb)
+    return s
+
+
+@njit(cache=True)
+def pairwise_mi(X, Y, pairs, xlo, xhi, bx, ylo, yhi, by):
+    """sum over pairs of the plug-in I((X_k, X_l) ; (Y_k, Y_l)), in nats."""
+    CX = column_codes(X, xlo, xhi, bx)
+    CY = column_codes(Y, ylo, yhi, by)
+    kx = np.int64(bx)
+    ky = np.int64(by)
+    s = 0.0
+    for u in range(pairs.shape[0]):
+        k = pairs[u, 0]
+        l = pairs[u, 1]
+        s += mi_of_codes(_pair(CX, k, l, kx), kx * kx, _pair(CY, k, l, ky), ky * ky)
+    return s
+
+
+@njit(cache=True)
+def pairwise_pi(S, pairs, lo, hi, b, lag):
+    """sum over pairs of the plug-in I((S_k, S_l)(t) ; (S_k, S_l)(t + lag)), in nats.
+
+    Mirrors ``pi_kernel`` on the two columns: a dense table of code pairs when
+    it is small, the sort-based count otherwise.
+    """
+    T = S.shape[0]
+    n = T - lag
+    C = column_codes(S, lo, hi, b)
+    bb = np.int64(b)
+    K = bb * bb
+    dense = K <= _CODE_LIMIT // K and K * K <= dense_limit(n)
+    joint = np.zeros(K * K if dense else 1, np.int64)
+    s = 0.0
+    for u in range(pairs.shape[0]):
+        codes = _pair(C, pairs[u, 0], pairs[u, 1], bb)
+        if dense:
+            joint[:] = 0
+            for t in range(n):
+                joint[codes[t] * K + codes[t + lag]] += 1
+            s += _mi_of_dense_table(joint, K, n)
+        else:
+            s += mi_of_codes(codes[:n], K, codes[lag:], K)
+    return s

@@ -1,0 +1,249 @@
+"""The paper's pairwise approximation of information in many sensors.
+
+Zahedi, Martius & Ay (2013), section "Hexapod locomotion", Eqs.
+(locomotion:piu) and (locomotion:pi): for a d-dimensional sensor stream
+S = (S_1, ..., S_d), d >= 2, and n distinct unordered sensor pairs (k, l),
+k != l, each used at most once,
+
+    PI_u = I(S_k(t+1), S_l(t+1) ; S_k(t), S_l(t))        H_u = H(S_k(t), S_l(t))
+
+and the intrinsic rewards are the sums over the n pairs, R_PI = sum_u PI_u and
+R_H = sum_u H_u (the paper uses n = 20 of the 66 pairs of 12 joint angles).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .._validation import check_base, check_int
+from . import _pairwise_kernels as PK
+from .base import Estimator
+from .binned import BinnedEstimator
+
+__all__ = ["PairwiseEstimator"]
+
+# bin counts above this are left to the generic loop (joint codes could overflow)
+_FAST_MAX_BINS = 1 << 20
+
+
+def _check_pairs(pairs: Any) -> int | str | tuple[tuple[int, int], ...]:
+    """``pairs`` as an int >= 1, "all", or a tuple of distinct unordered (k, l)."""
+    if isinstance(pairs, str):
+        if pairs != "all":
+            raise ValueError(f"pairs must be an int, 'all' or a list of (k, l); got {pairs!r}")
+        return pairs
+    if isinstance(pairs, (list, tuple, np.ndarray)):
+        out: list[tuple[int, int]] = []
+        seen: set[frozenset] = set()
+        if len(pairs) == 0:
+            raise ValueError("pairs must not be an empty list")
+        for i, p in enumerate(pairs):
+            try:
+                k, l = p
+            except (TypeError, ValueError):
+                raise ValueError(f"pairs[{i}] must be a pair (k, l), got {p!r}") from None
+            k = check_int(k, f"pairs[{i}][0]", minimum=0)
+            l = check_int(l, f"pairs[{i}][1]", minimum=0)
+            if k == l:
+                raise ValueError(f"pairs[{i}] pairs column {k} with itself; k != l is required")
+            key = frozenset((k, l))
+            if key in seen:
+                raise ValueError(f"pairs[{i}] = ({k}, {l}) repeats a pair; each pair is used once")
+            seen.add(key)
+            out.append((k, l))
+        return tuple(out)
+    return check_int(pairs, "pairs", minimum=1)
+
+
+class PairwiseEstimator(Estimator):
+    """Sum of an inner estimator's values over sensor pairs (the hexapod IRF).
+
+    Parameters
+    ----------
+    estimator : str, estimator class or instance, default "binned"
+        The inner estimator, any registered one; made with ``**params``.
+    pairs : int, "all" or sequence of (k, l), default 20
+        n distinct unordered column pairs drawn with ``seed``; "all" uses all
+        d(d-1)/2 of them; an explicit list is used as given (0-based column
+        indices, k != l, no pair twice). An n above d(d-1)/2 is an error.
+    seed : int, default 0
+        Seed of the pair draw. The draw depends on the seed and d only, never
+        on the data.
+    redraw : bool, default False
+        False: the same pairs (drawn from ``seed`` for the data's d) are used
+        in every call. True: every call, e.g. every episode, draws new pairs;
+        the c-th call of this instance (c = 0, 1, ...) draws from
+        ``np.random.default_rng([seed, c])``, so a run is reproducible.
+    base : 2, "e" or positive float, default 2
+        Logarithm base of the summed result.
+    **params
+        Passed to the inner estimator (e.g. ``bins=10, range=(-1, 1)``).
+
+    Attributes
+    ----------
+    pairs_ : list of (int, int)
+        The pairs used by the latest call.
+
+    Notes
+    -----
+    Data are (T, d) with d >= 2 sensors in columns; 1-D data raise a
+    ``ValueError``. ``entropy(S)`` is sum_u H(S_k, S_l), ``predictive_information(S,
+    lag)`` is sum_u I((S_k, S_l)(t) ; (S_k, S_l)(t + lag)), and
+    ``mutual_information(x, y)`` is sum_u I((x_k, x_l) ; (y_k, y_l)) for x and y
+    with the same d columns, so that PI is the mutual information of the
+    lagged series, as for every estimator. With the binned inner estimator the
+    whole sum runs in one jitted call when every column has the same ``bins``
+    and ``range`` (and no bias correction); the value equals the loop over pairs. The inner estimator's
+    ``normalise=True`` is not supported (the sum has the unit of ``base``).
+    """
+
+    name = "pairwise"
+
+    def __init__(
+        self,
+        estimator: str | type | Estimator = "binned",
+        pairs: int | str | Sequence[tuple[int, int]] = 20,
+        seed: int = 0,
+        redraw: bool = False,
+        base: float | str = 2,
+        **params: Any,
+    ) -> None:
+        from . import get  # the registry lives in the package: import late
+
+        self.estimator = estimator
+        self.pairs = pairs
+        self.seed = seed
+        self.redraw = redraw
+        self.base = base
+        self.params = dict(params)
+        self._pairs = _check_pairs(pairs)
+        self._seed = check_int(seed, "seed", minimum=0)
+        if not isinstance(redraw, (bool, np.bool_)):
+            raise TypeError(f"redraw must be True or False, got {redraw!r}")
+        check_base(base)
+        self._inner = get(estimator, **params)
+        if getattr(self._inner, "normalise", False):
+            raise ValueError(
+                "pairwise sums values in the unit of base; the inner estimator's "
+                "normalise=True is not supported"
+            )
+        self.discrete = self._inner.discrete
+        self._calls = 0
+        self._fixed: dict[int, np.ndarray] = {}
+        self.pairs_: list[tuple[int, int]] = []
+
+    def get_params(self) -> dict[str, Any]:
+        """The constructor parameters, the inner estimator's included."""
+        out = {
+            "estimator": self.estimator,
+            "pairs": self.pairs,
+            "seed": self.seed,
+            "redraw": self.redraw,
+            "base": self.base,
+        }
+        out.update(self.params)
+        return out
+
+    # -- pairs ----------------------------------------------------------------
+    def _draw(self, d: int, what: str) -> np.ndarray:
+        if d < 2:
+            raise ValueError(
+                f"pairwise needs {what} with at least 2 columns (sensors), got {d}; "
+                "for one column use the inner estimator directly"
+            )
+        spec = self._pairs
+        total = d * (d - 1) // 2
+        if isinstance(spec, tuple):
+            arr = np.array(spec, dtype=np.int64)
+            if arr.max() >= d:
+                raise ValueError(
+                    f"pairs use column {int(arr.max())} but {what} has {d} columns (0..{d - 1})"
+                )
+        elif spec == "all":
+            arr = np.array(list(itertools.combinations(range(d), 2)), dtype=np.int64)
+        else:
+            if spec > total:
+                raise ValueError(
+                    f"pairs={spec} is more than the {total} distinct pairs of {d} columns: "
+                    f"the maximum is {total} (or pass pairs='all')"
+                )
+            if not self.redraw and d in self._fixed:
+                arr = self._fixed[d]
+            else:
+                seed = [self._seed, self._calls] if self.redraw else self._seed
+                self._calls += 1
+                pick = np.sort(np.random.default_rng(seed).choice(total, size=spec, replace=False))
+                every = np.array(list(itertools.combinations(range(d), 2)), dtype=np.int64)
+                arr = np.ascontiguousarray(every[pick])
+                if not self.redraw:
+                    self._fixed[d] = arr
+        self.pairs_ = [(int(k), int(l)) for k, l in arr]
+        return arr
+
+    # -- fast path ------------------------------------------------------------
+    def _uniform_spec(self, d: int, offset: int, total: int, what: str):
+        """(bins, lo, hi) when the binned spec is one for every column, else None."""
+        inner = self._inner
+        # only the plain plug-in has a fast path; a bias correction takes the loop
+        if type(inner) is not BinnedEstimator or getattr(inner, "correction", "none") != "none":
+            return None
+        b, lo, hi = inner._column_spec(2, offset, total, what)[:3]
+        if b[0] != b[1] or b[0] > _FAST_MAX_BINS:
+            return None
+        if lo is not None and (lo[0] != lo[1] or hi[0] != hi[1]):
+            return None
+        return int(b[0]), lo, hi
+
+    @staticmethod
+    def _edges(A: np.ndarray, lo, hi):
+        if lo is None:
+            return PK.column_ranges(A)
+        d = A.shape[1]
+        return np.full(d, lo[0]), np.full(d, hi[0])
+
+    # -- hooks ----------------------------------------------------------------
+    def _entropy(self, X: np.ndarray) -> float:
+        pairs = self._draw(X.shape[1], "x")
+        spec = self._uniform_spec(2, 0, 2, "x")
+        if spec is not None:
+            lo, hi = self._edges(X, spec[1], spec[2])
+            return float(PK.pairwise_entropy(X, pairs, lo, hi, spec[0]))
+        return float(sum(self._inner._entropy(np.ascontiguousarray(X[:, p])) for p in pairs))
+
+    def _mutual_information(self, X: np.ndarray, Y: np.ndarray) -> float:
+        if X.shape[1] != Y.shape[1]:
+            raise ValueError(
+                "pairwise mutual information pairs column k of x with column k of y: "
+                f"x and y need the same number of columns, got {X.shape[1]} and {Y.shape[1]}"
+            )
+        pairs = self._draw(X.shape[1], "x")
+        sx = self._uniform_spec(2, 0, 4, "x")
+        sy = self._uniform_spec(2, 2, 4, "y")
+        if sx is not None and sy is not None:
+            xlo, xhi = self._edges(X, sx[1], sx[2])
+            ylo, yhi = self._edges(Y, sy[1], sy[2])
+            return float(PK.pairwise_mi(X, Y, pairs, xlo, xhi, sx[0], ylo, yhi, sy[0]))
+        inner = self._inner
+        return float(
+            sum(
+                inner._mutual_information(
+                    np.ascontiguousarray(X[:, p]), np.ascontiguousarray(Y[:, p])
+                )
+                for p in pairs
+            )
+        )
+
+    def _predictive_information(self, S: np.ndarray, lag: int) -> float:
+        pairs = self._draw(S.shape[1], "s")
+        spec = self._uniform_spec(2, 0, 2, "s")
+        if spec is not None:
+            lo, hi = self._edges(S, spec[1], spec[2])
+            return float(PK.pairwise_pi(S, pairs, lo, hi, spec[0], lag))
+        inner = self._inner
+        return float(
+            sum(inner._predictive_information(np.ascontiguousarray(S[:, p]), lag) for p in pairs)
+        )

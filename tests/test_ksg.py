@@ -1,0 +1,306 @@
+"""The "ksg" estimator: brute-force exactness, Gaussian accuracy, conventions, errors."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.special import digamma
+
+from infomotiv import estimators
+from infomotiv.estimators.ksg import KSGEstimator
+
+
+# -- brute-force O(N^2) references of the documented formulas -----------------------
+def _cheb(A: np.ndarray) -> np.ndarray:
+    return np.abs(A[:, None, :] - A[None, :, :]).max(axis=-1)
+
+
+def brute_ksg(X: np.ndarray, Y: np.ndarray, k: int, algorithm: int) -> float:
+    """KSG algorithm 1 / 2 in nats, neighbours ordered by (distance, index),
+    atoms (zero k-th distance) by Gao et al.'s rule, as documented."""
+    X = X.reshape(len(X), -1)
+    Y = Y.reshape(len(Y), -1)
+    n = len(X)
+    dz, dx, dy = _cheb(np.hstack((X, Y))), _cheb(X), _cheb(Y)
+    idx = np.arange(n)
+    total = 0.0
+    for i in range(n):
+        other = idx != i
+        order = np.lexsort((idx, dz[i]))
+        nb = order[order != i][:k]
+        eps = dz[i, nb[-1]]
+        if eps == 0.0:
+            mz = np.sum(other & (dz[i] == 0))
+            mx = np.sum(other & (dx[i] == 0))
+            my = np.sum(other & (dy[i] == 0))
+            total += digamma(mz) - digamma(mx + 1) - digamma(my + 1)
+        elif algorithm == 1:
+            nx = np.sum(other & (dx[i] < eps))
+            ny = np.sum(other & (dy[i] < eps))
+            total += digamma(k) - digamma(nx + 1) - digamma(ny + 1)
+        else:
+            ex, ey = dx[i, nb].max(), dy[i, nb].max()
+            nx = np.sum(other & (dx[i] <= ex))
+            ny = np.sum(other & (dy[i] <= ey))
+            total += digamma(k) - 1.0 / k - digamma(nx) - digamma(ny)
+    return digamma(n) + total / n
+
+
+def brute_kl(X: np.ndarray, k: int) -> float:
+    """Kozachenko-Leonenko H in nats, max-norm; the order raised past duplicates."""
+    X = X.reshape(len(X), -1)
+    n, d = X.shape
+    D = _cheb(X)
+    total = 0.0
+    for i in range(n):
+        row = np.sort(np.delete(D[i], i))
+        m = int(np.sum(row == 0))
+        ki = k if m < k else m + 1
+        total += d * np.log(2 * row[ki - 1]) - digamma(ki)
+    return digamma(n) + total / n
+
+
+def _sample(seed: int, n: int, d: int, kind: str) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(n, d))
+    if kind == "ties":  # coarse grid: many tied distances, some exact duplicates
+        A = np.round(A * 3) / 3
+    elif kind == "atoms":  # few values: most points have >= k copies
+        A = rng.integers(0, 3, size=(n, d)).astype(float)
+    return A
+
+
+def _quiet(fn, *args, **kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        return fn(*args, **kw)
+
+
+# -- exactness --------------------------------------------------------------------
+@settings(max_examples=40)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n=st.integers(8, 220),
+    dx=st.integers(1, 3),
+    dy=st.integers(1, 3),
+    k=st.integers(1, 6),
+    algorithm=st.sampled_from([1, 2]),
+    kind=st.sampled_from(["continuous", "continuous", "ties", "atoms"]),
+)
+def test_mi_equals_brute_force(seed, n, dx, dy, k, algorithm, kind):
+    X = _sample(seed, n, dx, kind)
+    Y = 0.7 * X[:, :1] + _sample(seed + 1, n, dy, kind)
+    if kind == "atoms":
+        Y = np.round(Y)
+    est = KSGEstimator(k=k, algorithm=algorithm, base="e")
+    got = _quiet(est.mutual_information, X, Y)
+    assert got == pytest.approx(brute_ksg(X, Y, k, algorithm), abs=1e-10)
+
+
+def test_mi_equals_brute_force_at_500_points():
+    rng = np.random.default_rng(5)
+    X = rng.normal(size=(500, 2))
+    Y = X @ np.array([[1.0], [0.5]]) + rng.normal(size=(500, 1))
+    for algorithm in (1, 2):
+        est = KSGEstimator(k=4, algorithm=algorithm, base="e")
+        assert est.mutual_information(X, Y) == pytest.approx(
+            brute_ksg(X, Y, 4, algorithm), abs=1e-10
+        )
+
+
+@settings(max_examples=30)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n=st.integers(8, 250),
+    d=st.integers(1, 3),
+    k=st.integers(1, 6),
+    kind=st.sampled_from(["continuous", "ties", "atoms"]),
+)
+def test_entropy_equals_brute_force(seed, n, d, k, kind):
+    X = _sample(seed, n, d, kind)
+    if np.all(X == X[0]):
+        return
+    got = _quiet(KSGEstimator(k=k, base="e").entropy, X)
+    assert got == pytest.approx(brute_kl(X, k), abs=1e-10)
+
+
+def test_pi_is_brute_force_on_lagged_pairs():
+    rng = np.random.default_rng(3)
+    s = np.cumsum(rng.normal(size=(300, 2)), axis=0)
+    for lag in (1, 4):
+        got = KSGEstimator(k=3, algorithm=2, base="e").predictive_information(s, lag=lag)
+        assert got == pytest.approx(brute_ksg(s[:-lag], s[lag:], 3, 2), abs=1e-10)
+
+
+# -- accuracy against closed forms ----------------------------------------------------
+def _gaussian(seed: int, dx: int, dy: int, n: int):
+    """Samples of a Gaussian with a random, well-conditioned covariance."""
+    rng = np.random.default_rng(seed)
+    D = dx + dy
+    A = rng.normal(size=(D, D))
+    cov = A @ A.T / D + 0.3 * np.eye(D)
+    Z = rng.multivariate_normal(np.zeros(D), cov, size=n, method="cholesky")
+    return Z[:, :dx], Z[:, dx:], cov
+
+
+@settings(max_examples=15)
+@given(seed=st.integers(0, 2**32 - 1), dx=st.integers(1, 3), dy=st.integers(1, 3))
+def test_mi_matches_gaussian_closed_form(seed, dx, dy):
+    X, Y, cov = _gaussian(seed, dx, dy, 4000)
+    ld = lambda m: np.linalg.slogdet(m)[1]  # noqa: E731
+    exact = 0.5 * (ld(cov[:dx, :dx]) + ld(cov[dx:, dx:]) - ld(cov))
+    for algorithm in (1, 2):
+        got = KSGEstimator(k=4, algorithm=algorithm, base="e").mutual_information(X, Y)
+        # KSG's bias at this N is a few hundredths of a nat, growing with I and
+        # the dimension (Kraskov et al. 2004, Figs. 4-5); sampling sd ~ 0.01.
+        assert abs(got - exact) < 0.05 + 0.04 * exact, (algorithm, got, exact)
+
+
+@settings(max_examples=15)
+@given(rho=st.floats(-0.95, 0.95))
+def test_bivariate_correlation(rho):
+    rng = np.random.default_rng(11)
+    x = rng.normal(size=3000)
+    y = rho * x + math.sqrt(1 - rho * rho) * rng.normal(size=3000)
+    exact_bits = -0.5 * math.log2(1 - rho * rho)
+    got = estimators.get("ksg").mutual_information(x, y)
+    assert abs(got - exact_bits) < 0.05 + 0.03 * exact_bits
+
+
+@settings(max_examples=10)
+@given(seed=st.integers(0, 2**32 - 1), d=st.integers(1, 3))
+def test_entropy_matches_gaussian_closed_form(seed, d):
+    X, _, cov = _gaussian(seed, d, 1, 4000)
+    cov = cov[:d, :d]
+    exact = 0.5 * (d * math.log(2 * math.pi * math.e) + np.linalg.slogdet(cov)[1])
+    got = KSGEstimator(k=4, base="e").entropy(X)
+    assert abs(got - exact) < 0.04 * d, (got, exact)
+
+
+def test_entropy_of_uniform():
+    x = np.random.default_rng(2).uniform(0, 4, size=(5000, 2))
+    # H = log(4^2) = 4 bits; boundary effects bias KL slightly up
+    assert abs(KSGEstimator().entropy(x) - 4.0) < 0.1
+
+
+# -- threads, noise and duplicates ---------------------------------------------------
+@pytest.mark.parametrize("dx", [1, 2, 3])
+def test_result_independent_of_thread_count(dx):
+    rng = np.random.default_rng(dx)
+    X = rng.normal(size=(3000, dx))
+    Y = X[:, :1] + rng.normal(size=(3000, 2))
+    for algorithm in (1, 2):
+        one = KSGEstimator(algorithm=algorithm, n_jobs=1)
+        two = KSGEstimator(algorithm=algorithm, n_jobs=2)
+        every = KSGEstimator(algorithm=algorithm, n_jobs=-1)
+        assert one.mutual_information(X, Y) == two.mutual_information(X, Y)
+        assert one.mutual_information(X, Y) == every.mutual_information(X, Y)
+        assert one.entropy(X) == two.entropy(X)
+
+
+def test_duplicates_warn_and_stay_finite():
+    x = np.repeat(np.arange(10.0), 8)
+    y = np.repeat(np.arange(10.0) % 3, 8)
+    est = KSGEstimator(base="e")
+    with pytest.warns(UserWarning, match="exact duplicates"):
+        mi = est.mutual_information(x, y)
+    assert mi == pytest.approx(brute_ksg(x, y, 4, 1), abs=1e-10)
+    with pytest.warns(UserWarning, match="exact duplicates"):
+        h = est.entropy(x)
+    assert math.isfinite(h)
+    # constant data: no information, Gao et al.'s rule gives psi(N-1) - psi(N)
+    c = np.zeros(50)
+    with pytest.warns(UserWarning):
+        assert est.mutual_information(c, c) == pytest.approx(-1 / 49, abs=1e-12)
+    with pytest.raises(ValueError, match="identical"):
+        _quiet(est.entropy, c)
+
+
+def test_atoms_give_plug_in_information():
+    # discrete X = Y with 4 equiprobable values: I = log 4 nats
+    x = np.tile(np.arange(4.0), 500)
+    got = _quiet(KSGEstimator(base="e").mutual_information, x, x)
+    assert got == pytest.approx(math.log(4), abs=0.01)
+
+
+def test_no_warning_on_continuous_data():
+    x = np.random.default_rng(0).normal(size=(200, 2))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        KSGEstimator().mutual_information(x[:, 0], x[:, 1])
+        KSGEstimator().entropy(x)
+
+
+def test_noise_is_seeded_and_removes_ties():
+    x = np.repeat(np.arange(20.0), 10)
+    y = x % 7
+    a = KSGEstimator(noise=1e-6, seed=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # jittered: no duplicates left
+        v1 = a.mutual_information(x, y)
+        h = a.entropy(x)
+    assert math.isfinite(h)
+    assert v1 == KSGEstimator(noise=1e-6, seed=1).mutual_information(x, y)
+    assert v1 != KSGEstimator(noise=1e-6, seed=2).mutual_information(x, y)
+    # tiny jitter on continuous data changes almost nothing
+    rng = np.random.default_rng(4)
+    u, w = rng.normal(size=(2, 500))
+    plain = KSGEstimator().mutual_information(u, u + w)
+    assert KSGEstimator(noise=1e-10).mutual_information(u, u + w) == pytest.approx(plain, abs=1e-6)
+
+
+def test_sample_order_does_not_matter():
+    rng = np.random.default_rng(8)
+    X = rng.normal(size=(400, 2))
+    Y = X[:, ::-1] + rng.normal(size=(400, 2))
+    perm = rng.permutation(400)
+    est = KSGEstimator(base="e")
+    assert est.mutual_information(X[perm], Y[perm]) == pytest.approx(
+        est.mutual_information(X, Y), abs=1e-12
+    )
+
+
+# -- parameters and errors ------------------------------------------------------------
+def test_registered_and_params():
+    est = estimators.get("ksg", k=3, algorithm=2)
+    assert isinstance(est, KSGEstimator) and est.discrete is False
+    assert est.get_params() == {
+        "k": 3,
+        "algorithm": 2,
+        "base": 2,
+        "noise": 0.0,
+        "seed": 0,
+        "n_jobs": 1,
+    }
+
+
+@pytest.mark.parametrize(
+    "params, exc, word",
+    [
+        ({"k": 0}, ValueError, "k"),
+        ({"k": 2.5}, TypeError, "k"),
+        ({"algorithm": 3}, ValueError, "algorithm"),
+        ({"noise": -0.1}, ValueError, "noise"),
+        ({"noise": "a"}, TypeError, "noise"),
+        ({"seed": -1}, ValueError, "seed"),
+        ({"n_jobs": 0}, ValueError, "n_jobs"),
+        ({"n_jobs": 1.0}, TypeError, "n_jobs"),
+        ({"base": 1}, ValueError, "base"),
+    ],
+)
+def test_bad_params(params, exc, word):
+    with pytest.raises(exc, match=word):
+        KSGEstimator(**params)
+
+
+def test_too_few_samples_for_k():
+    est = KSGEstimator(k=4)
+    with pytest.raises(ValueError, match="k=4 needs at least 5 samples"):
+        est.mutual_information(np.arange(4.0), np.arange(4.0))
+    with pytest.raises(ValueError, match="k=4"):
+        est.entropy(np.arange(3.0))

@@ -1,0 +1,264 @@
+"""The "pairwise" estimator: pair draws, the jitted binned fast path, conformance on d >= 2."""
+
+from __future__ import annotations
+
+import math
+from itertools import combinations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from infomotiv import estimators, testing
+from infomotiv.estimators.binned import BinnedEstimator
+from infomotiv.estimators.pairwise import PairwiseEstimator
+
+
+def _stream(T: int, d: int, seed: int) -> np.ndarray:
+    """A coupled AR(1) stream of d sensors: clear one-step dependence."""
+    rng = np.random.default_rng(seed)
+    S = np.zeros((T, d))
+    for t in range(1, T):
+        S[t] = 0.8 * S[t - 1] + 0.2 * np.roll(S[t - 1], 1) + rng.normal(size=d)
+    return S
+
+
+# -- the shared conformance checks, on multi-column data ------------------------------
+MULTI_D_CHECKS = [
+    c
+    for c in testing.estimator_checks()
+    if c.__name__ not in ("check_one_d_equals_column", "check_integer_input")
+]
+
+
+@pytest.fixture
+def multi_column_data(monkeypatch):
+    def data(n=400, d=1, seed=0):
+        return np.random.default_rng(seed).normal(size=(n, 3))
+
+    def series(n=600, seed=1):
+        return _stream(n, 3, seed)
+
+    monkeypatch.setattr(testing, "_data", data)
+    monkeypatch.setattr(testing, "_series", series)
+
+
+@pytest.mark.parametrize(
+    "params", [{"pairs": "all", "bins": 6}, {"estimator": "ksg", "pairs": 2, "k": 3}]
+)
+@pytest.mark.parametrize("check", MULTI_D_CHECKS, ids=lambda c: c.__name__)
+def test_conformance_on_multi_column_data(multi_column_data, check, params):
+    check(lambda: estimators.get("pairwise", **params))
+
+
+def test_integer_input():
+    S = (np.arange(300).reshape(100, 3) * 7) % 5
+    est = estimators.get("pairwise", pairs="all", bins=5)
+    assert est.entropy(S) == est.entropy(S.astype(float))
+
+
+# -- independent reference: plug-in counts with numpy -------------------------------
+def _codes(A: np.ndarray, lo: float, hi: float, bins: int) -> np.ndarray:
+    idx = np.clip(np.floor((A - lo) * (bins / (hi - lo))), 0, bins - 1).astype(int)
+    return idx[:, 0] * bins + idx[:, 1]
+
+
+def _plugin_h(c: np.ndarray) -> float:
+    p = np.unique(c, return_counts=True)[1] / len(c)
+    return float(-(p * np.log(p)).sum())
+
+
+def test_binned_pairs_match_hand_counted_plugin():
+    S = _stream(500, 5, 3)
+    est = PairwiseEstimator(pairs=6, bins=7, range=(-4.0, 4.0), base="e")
+    pi = est.predictive_information(S)
+    h = est.entropy(S)
+    want_pi = want_h = 0.0
+    for k, l in est.pairs_:
+        c = _codes(S[:, [k, l]], -4.0, 4.0, 7)
+        a, b = c[:-1], c[1:]
+        want_pi += _plugin_h(a) + _plugin_h(b) - _plugin_h(a * 49 + b)
+        want_h += _plugin_h(c)
+    assert pi == pytest.approx(want_pi, abs=1e-10)
+    assert h == pytest.approx(want_h, abs=1e-10)
+
+
+# -- fast path equals the loop over pairs ------------------------------------------------
+@settings(max_examples=30)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    d=st.integers(2, 7),
+    T=st.integers(10, 400),
+    bins=st.sampled_from([2, 5, 16, 40]),
+    ranged=st.booleans(),
+    lag=st.integers(1, 3),
+)
+def test_fast_path_equals_loop_over_pairs(seed, d, T, bins, ranged, lag):
+    S = _stream(T, d, seed)
+    kw = {"bins": bins, "range": (-3.0, 3.0) if ranged else None, "base": "e"}
+    est = PairwiseEstimator(pairs="all", **kw)
+    ref = BinnedEstimator(**kw)
+    pi, h = est.predictive_information(S, lag=lag), est.entropy(S)
+    mi = est.mutual_information(S[:-lag], S[lag:] ** 2)
+    pairs = [list(p) for p in est.pairs_]
+    assert len(pairs) == d * (d - 1) // 2
+    want_pi = sum(ref.predictive_information(S[:, p], lag=lag) for p in pairs)
+    assert pi == pytest.approx(want_pi, rel=1e-12, abs=1e-12)
+    assert h == pytest.approx(sum(ref.entropy(S[:, p]) for p in pairs), rel=1e-12, abs=1e-12)
+    want = sum(ref.mutual_information(S[:-lag, p], S[lag:, p] ** 2) for p in pairs)
+    assert mi == pytest.approx(want, rel=1e-12, abs=1e-12)
+
+
+def test_fast_path_makes_no_python_call_per_pair(monkeypatch):
+    def boom(*a, **k):
+        raise AssertionError("inner hook called: not the one-call fast path")
+
+    for hook in ("_entropy", "_mutual_information", "_predictive_information"):
+        monkeypatch.setattr(BinnedEstimator, hook, boom)
+    S = _stream(200, 6, 0)
+    est = PairwiseEstimator(pairs=10, bins=8)
+    est.entropy(S)
+    est.predictive_information(S)
+    est.mutual_information(S, S)
+
+
+def test_per_column_bins_take_the_generic_loop():
+    S = _stream(300, 4, 1)
+    est = PairwiseEstimator(pairs="all", bins=[3, 5], base="e")
+    ref = BinnedEstimator(bins=[3, 5], base="e")
+    want = sum(ref.predictive_information(S[:, list(p)]) for p in est._draw(4, "s"))
+    assert est.predictive_information(S) == pytest.approx(want, abs=1e-12)
+
+
+def test_ksg_inner_is_sum_of_pair_values():
+    S = _stream(400, 4, 2)
+    est = PairwiseEstimator(estimator="ksg", pairs=3, k=3, base="e")
+    ref = estimators.get("ksg", k=3, base="e")
+    got = est.predictive_information(S)
+    want = sum(ref.predictive_information(S[:, list(p)]) for p in est.pairs_)
+    assert got == pytest.approx(want, abs=1e-12)
+    assert est.discrete is False
+
+
+# -- pair draws ------------------------------------------------------------------------
+@settings(max_examples=30)
+@given(d=st.integers(2, 12), seed=st.integers(0, 1000), data=st.data())
+def test_draw_is_distinct_reproducible_and_data_free(d, seed, data):
+    n = data.draw(st.integers(1, d * (d - 1) // 2))
+    a = PairwiseEstimator(pairs=n, seed=seed, bins=4)
+    a.entropy(_stream(50, d, 0))
+    first = a.pairs_
+    assert len(first) == n
+    assert len({frozenset(p) for p in first}) == n
+    assert all(0 <= k < l < d for k, l in first)
+    a.entropy(_stream(60, d, 99) * 3)  # other data: same pairs
+    assert a.pairs_ == first
+    b = PairwiseEstimator(pairs=n, seed=seed, bins=4)
+    b.predictive_information(np.random.default_rng(seed).normal(size=(30, d)))
+    assert b.pairs_ == first
+
+
+def test_seed_changes_draw():
+    draws = set()
+    for seed in range(8):
+        est = PairwiseEstimator(pairs=20, seed=seed, bins=4)
+        est.entropy(_stream(40, 12, 0))
+        draws.add(tuple(est.pairs_))
+    assert len(draws) == 8
+
+
+def test_redraw_gives_new_pairs_per_call_reproducibly():
+    S = _stream(100, 12, 0)
+    a = PairwiseEstimator(pairs=20, redraw=True, bins=4)
+    b = PairwiseEstimator(pairs=20, redraw=True, bins=4)
+    seq_a, seq_b = [], []
+    for _ in range(3):
+        a.predictive_information(S)
+        seq_a.append(a.pairs_)
+        b.predictive_information(S)
+        seq_b.append(b.pairs_)
+    assert seq_a == seq_b
+    assert seq_a[0] != seq_a[1] != seq_a[2]
+    fixed = PairwiseEstimator(pairs=20, bins=4)
+    fixed.entropy(S)
+    p0 = fixed.pairs_
+    fixed.entropy(S)
+    assert fixed.pairs_ == p0
+
+
+def test_all_and_explicit_pairs():
+    S = _stream(80, 5, 0)
+    est = PairwiseEstimator(pairs="all", bins=4)
+    est.entropy(S)
+    assert est.pairs_ == list(combinations(range(5), 2))
+    est = PairwiseEstimator(pairs=[(3, 1), (0, 4)], bins=4, base="e")
+    h = est.entropy(S)
+    assert est.pairs_ == [(3, 1), (0, 4)]
+    ref = BinnedEstimator(bins=4, base="e")
+    assert h == pytest.approx(ref.entropy(S[:, [3, 1]]) + ref.entropy(S[:, [0, 4]]), abs=1e-12)
+
+
+def test_paper_setting_twenty_of_sixty_six_pairs():
+    S = _stream(500, 12, 0)
+    est = estimators.get("pairwise", estimator="binned", pairs=20, seed=0, bins=10, range=(-1, 1))
+    pi = est.predictive_information(S)
+    assert len(est.pairs_) == 20 and math.isfinite(pi) and pi > 0
+
+
+# -- errors ------------------------------------------------------------------------------
+def test_too_many_pairs_names_the_maximum():
+    est = PairwiseEstimator(pairs=11, bins=4)
+    with pytest.raises(ValueError, match="maximum is 10"):
+        est.entropy(_stream(50, 5, 0))
+
+
+@pytest.mark.parametrize(
+    "pairs, exc, word",
+    [
+        (0, ValueError, "pairs"),
+        (2.5, TypeError, "pairs"),
+        ("some", ValueError, "pairs"),
+        ([], ValueError, "pairs"),
+        ([(0, 0)], ValueError, "itself"),
+        ([(0, 1), (1, 0)], ValueError, "repeats"),
+        ([(0, 1, 2)], ValueError, r"pairs\[0\]"),
+        ([(0, -1)], ValueError, r"pairs\[0\]\[1\]"),
+    ],
+)
+def test_bad_pairs(pairs, exc, word):
+    with pytest.raises(exc, match=word):
+        PairwiseEstimator(pairs=pairs)
+
+
+def test_bad_data_and_params():
+    est = PairwiseEstimator(pairs=1, bins=4)
+    with pytest.raises(ValueError, match="at least 2 columns"):
+        est.entropy(np.arange(10.0))
+    with pytest.raises(ValueError, match="same number of columns"):
+        est.mutual_information(np.zeros((10, 2)), np.zeros((10, 3)))
+    with pytest.raises(ValueError, match="column 5"):
+        PairwiseEstimator(pairs=[(0, 5)]).entropy(np.zeros((10, 3)))
+    with pytest.raises(ValueError, match="normalise"):
+        PairwiseEstimator(normalise=True)
+    with pytest.raises(TypeError, match="redraw"):
+        PairwiseEstimator(redraw="yes")
+    with pytest.raises(ValueError, match="seed"):
+        PairwiseEstimator(seed=-1)
+    with pytest.raises(estimators.UnknownNameError):
+        PairwiseEstimator(estimator="nope")
+
+
+def test_params_round_trip():
+    est = estimators.get("pairwise", pairs=[(0, 1)], bins=10, range=(-1, 1))
+    params = est.get_params()
+    assert params == {
+        "estimator": "binned",
+        "pairs": [(0, 1)],
+        "seed": 0,
+        "redraw": False,
+        "base": 2,
+        "bins": 10,
+        "range": (-1, 1),
+    }
+    assert PairwiseEstimator(**params).get_params() == params
