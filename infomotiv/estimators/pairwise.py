@@ -97,8 +97,9 @@ class PairwiseEstimator(Estimator):
     with the same d columns, so that PI is the mutual information of the
     lagged series, as for every estimator. With the binned inner estimator the
     whole sum runs in one jitted call when every column has the same ``bins``
-    and ``range`` (and no bias correction); the value equals the loop over pairs. The inner estimator's
-    ``normalise=True`` is not supported (the sum has the unit of ``base``).
+    and ``range`` (and no bias correction); the value equals the loop over
+    pairs. The inner estimator's ``normalise=True`` is not supported (the sum
+    has the unit of ``base``).
     """
 
     name = "pairwise"
