@@ -21,6 +21,7 @@ __all__ = [
     "check_real",
     "check_base",
     "check_choice",
+    "check_vector",
     "log_base",
 ]
 
@@ -150,3 +151,21 @@ def unit_name(base: Any) -> str:
     if b == 10.0:
         return "hartleys"
     return f"log{b:g} units"
+
+
+def check_vector(x: Any, name: str, length: int, *, what: str = "") -> np.ndarray:
+    """``x`` as a finite float64 vector of shape (length,).
+
+    ``TypeError`` for non-numeric data, ``ValueError`` for another shape or
+    NaN/inf, each naming ``name``; ``what`` is appended to the shape message
+    (e.g. ", one per row of the last ask()").
+    """
+    arr = np.asarray(x)
+    if arr.dtype.kind not in _NUMERIC_KINDS:
+        raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
+    if arr.shape != (length,):
+        raise ValueError(f"{name} must have shape ({length},){what}; got shape {arr.shape}")
+    arr = np.ascontiguousarray(arr, dtype=np.float64)
+    if not np.isfinite(arr).all():
+        raise_not_finite((arr, name))
+    return arr

@@ -38,9 +38,9 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .._params import ParamsMixin
-from .._validation import check_int, check_real
+from .._validation import check_int, check_real, check_vector
 
-__all__ = ["Learner", "check_mu_sigma"]
+__all__ = ["Learner", "check_mu_sigma", "symmetric_pairs"]
 
 #: version of the layout of :meth:`Learner.state_dict`
 STATE_VERSION = 1
@@ -105,6 +105,14 @@ def check_mu_sigma(
     return n_params, mu, sigma
 
 
+def symmetric_pairs(mu: np.ndarray, eps: np.ndarray) -> np.ndarray:
+    """Rows ``mu + eps[0], mu - eps[0], mu + eps[1], ...`` for eps of shape (k, n)."""
+    thetas = np.empty((2 * eps.shape[0], mu.shape[0]))
+    thetas[0::2] = mu + eps
+    thetas[1::2] = mu - eps
+    return thetas
+
+
 def _is_numeric(x: Any) -> bool:
     try:
         return np.asarray(x).dtype.kind in "biuf"
@@ -148,6 +156,19 @@ class Learner(ParamsMixin, abc.ABC):
     _sigma: np.ndarray
 
     # -- set-up ------------------------------------------------------------------
+    def _init_search_space(
+        self, n_params: Any, mu_init: Any, sigma_init: Any
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Validate and store ``n_params``, ``mu_init``, ``sigma_init``; return (mu, sigma).
+
+        ``n_params`` is stored resolved (an int, also when only ``mu_init`` is
+        given), arrays as copies.
+        """
+        self.n_params, mu, sigma = check_mu_sigma(n_params, mu_init, sigma_init)
+        self.mu_init = _stored(mu_init)
+        self.sigma_init = _stored(sigma_init)
+        return mu, sigma
+
     def _setup(self, mu: np.ndarray, sigma: np.ndarray, population: int, seed: Any) -> None:
         """Initialise the common state; call at the end of ``__init__``."""
         if seed is not None:
@@ -248,19 +269,9 @@ class Learner(ParamsMixin, abc.ABC):
         self._batch += 1
 
     def _check_rewards(self, rewards: Any) -> np.ndarray:
-        r = np.asarray(rewards)
-        if r.dtype.kind not in "biuf":
-            raise TypeError(f"rewards must be real numbers, got dtype {r.dtype}")
-        if r.shape != (self.population,):
-            raise ValueError(
-                f"rewards must have shape ({self.population},), one per row of the last "
-                f"ask(); got shape {r.shape}"
-            )
-        r = np.array(r, dtype=np.float64)
-        bad = int(np.count_nonzero(~np.isfinite(r)))
-        if bad:
-            raise ValueError(f"rewards contains {bad} NaN or infinite value(s)")
-        return r
+        return check_vector(
+            rewards, "rewards", self.population, what=", one per row of the last ask()"
+        )
 
     # -- state ---------------------------------------------------------------------
     def _all_state_keys(self) -> tuple[str, ...]:

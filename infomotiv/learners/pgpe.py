@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_int, check_real
-from .base import Learner, _stored, check_mu_sigma
+from .base import Learner, symmetric_pairs
 
 __all__ = ["PGPE"]
 
@@ -101,10 +101,7 @@ class PGPE(Learner):
         sigma_floor: float = 1e-8,
         seed: int | None = None,
     ) -> None:
-        n, mu, sigma = check_mu_sigma(n_params, mu_init, sigma_init)
-        self.n_params = n
-        self.mu_init = _stored(mu_init)
-        self.sigma_init = _stored(sigma_init)
+        mu, sigma = self._init_search_space(n_params, mu_init, sigma_init)
         self.alpha = check_real(alpha, "alpha", minimum=0.0, strict_min=True)
         self.alpha_sigma = (
             None if alpha_sigma is None else check_real(alpha_sigma, "alpha_sigma", minimum=0.0)
@@ -135,11 +132,8 @@ class PGPE(Learner):
 
     def _ask(self) -> np.ndarray:
         eps = self._rng.standard_normal((self.rollouts, self.n_params)) * self._sigma
-        thetas = np.empty((2 * self.rollouts, self.n_params))
-        thetas[0::2] = self._mu + eps
-        thetas[1::2] = self._mu - eps
         self._eps = eps
-        return thetas
+        return symmetric_pairs(self._mu, eps)
 
     def _update(self, thetas: np.ndarray, rewards: np.ndarray) -> dict[str, Any]:
         eps = self._eps

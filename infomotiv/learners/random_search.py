@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_int, check_real
-from .base import Learner, _stored, check_mu_sigma
+from .base import Learner, symmetric_pairs
 
 __all__ = ["RandomSearch", "RandomSampling"]
 
@@ -69,10 +69,7 @@ class RandomSearch(Learner):
         scale_by_std: bool = True,
         seed: int | None = None,
     ) -> None:
-        n, mu, nu = check_mu_sigma(n_params, mu_init, sigma_init)
-        self.n_params = n
-        self.mu_init = _stored(mu_init)
-        self.sigma_init = _stored(sigma_init)
+        mu, nu = self._init_search_space(n_params, mu_init, sigma_init)
         self.alpha = check_real(alpha, "alpha", minimum=0.0, strict_min=True)
         self.rollouts = check_int(rollouts, "rollouts", minimum=1)
         if top is not None:
@@ -89,12 +86,8 @@ class RandomSearch(Learner):
 
     def _ask(self) -> np.ndarray:
         delta = self._rng.standard_normal((self.rollouts, self.n_params))
-        step = delta * self._sigma
-        thetas = np.empty((2 * self.rollouts, self.n_params))
-        thetas[0::2] = self._mu + step
-        thetas[1::2] = self._mu - step
         self._delta = delta
-        return thetas
+        return symmetric_pairs(self._mu, delta * self._sigma)
 
     def _update(self, thetas: np.ndarray, rewards: np.ndarray) -> dict[str, Any]:
         delta = self._delta
@@ -139,10 +132,7 @@ class RandomSampling(Learner):
         rollouts: int = 2,
         seed: int | None = None,
     ) -> None:
-        n, mu, sigma = check_mu_sigma(n_params, mu_init, sigma_init)
-        self.n_params = n
-        self.mu_init = _stored(mu_init)
-        self.sigma_init = _stored(sigma_init)
+        mu, sigma = self._init_search_space(n_params, mu_init, sigma_init)
         self.rollouts = check_int(rollouts, "rollouts", minimum=1)
         self.seed = seed
         self._centre = mu.copy()
