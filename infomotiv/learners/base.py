@@ -79,9 +79,9 @@ def check_mu_sigma(
     if mu_init is None:
         mu = np.zeros(n_params)
     else:
-        mu = np.array(mu_init, dtype=float, copy=True) if _is_numeric(mu_init) else None
-        if mu is None:
+        if not _is_numeric(mu_init):
             raise TypeError(f"mu_init must be a 1-D array of real numbers, got {mu_init!r}")
+        mu = np.array(mu_init, dtype=float, copy=True)
         if mu.ndim != 1 or mu.size == 0:
             raise ValueError(f"mu_init must be a non-empty 1-D array, got shape {mu.shape}")
         if not np.isfinite(mu).all():
