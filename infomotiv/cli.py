@@ -17,6 +17,8 @@ from typing import Any
 import click
 import numpy as np
 
+from ._io import save_npy, save_npz
+
 __all__ = ["main", "load_trace", "parse_param", "EXAMPLE_TRACE"]
 
 #: The bundled example: a pole-angle trace of a swinging, driven pendulum.
@@ -129,6 +131,19 @@ def main() -> None:
 @click.option("--normalise", is_flag=True, help="Divide by log of the alphabet size.")
 @click.option("--key", help="Array name inside an .npz file.")
 @click.option("--param", "params", multiple=True, metavar="NAME=VALUE", help="Estimator parameter.")
+@click.option(
+    "--local",
+    "local_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Write local (per-sample) values: .npz holds every measure, .npy the PI "
+    "(or the one --measure given).",
+)
+@click.option(
+    "--significance",
+    type=int,
+    metavar="N",
+    help="Permutation test with N surrogates: print a p-value per measure (not entropy).",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def estimate(
     file: Path | None,
@@ -143,6 +158,8 @@ def estimate(
     normalise: bool,
     key: str | None,
     params: tuple[str, ...],
+    local_out: Path | None,
+    significance: int | None,
     as_json: bool,
 ) -> None:
     """Estimate information measures of the trace in FILE (.npy, .npz, .csv).
@@ -176,12 +193,12 @@ def estimate(
         arr = data.reshape(-1, 1) if data.ndim == 1 else data
         if arr.ndim != 2:
             raise ValueError(f"the trace must have shape (T,) or (T, d), got {data.shape}")
-        results: dict[str, float] = {}
+        calls: dict[str, tuple] = {}  # estimator method -> (args, kwargs)
         for m in measures:
             if m == "entropy":
-                results["entropy"] = est.entropy(data)
+                calls["entropy"] = ((data,), {})
             elif m == "pi":
-                results["predictive_information"] = est.predictive_information(data, lag=lag)
+                calls["predictive_information"] = ((data,), {"lag": lag})
             else:
                 xc, yc = _parse_cols(x_cols, "--x-cols"), _parse_cols(y_cols, "--y-cols")
                 if xc is None or yc is None:
@@ -193,12 +210,32 @@ def estimate(
                         raise ValueError(
                             f"column {c} is out of range for a trace with {arr.shape[1]} columns"
                         )
-                results["mutual_information"] = est.mutual_information(arr[:, xc], arr[:, yc])
+                calls["mutual_information"] = ((arr[:, xc], arr[:, yc]), {})
+        results = {m: getattr(est, m)(*a, **kw) for m, (a, kw) in calls.items()}
+        p_values: dict[str, float] = {}
+        if significance is not None:
+            if significance < 1:
+                raise ValueError(f"--significance must be >= 1, got {significance}")
+            for m, (a, kw) in calls.items():
+                if m != "entropy":
+                    res = est.significance(m, *a, n=significance, **kw)
+                    p_values[m] = res.p_value
+        if local_out is not None:
+            local = {m: getattr(est, f"local_{m}")(*a, **kw) for m, (a, kw) in calls.items()}
+            if local_out.suffix.lower() == ".npz":
+                save_npz(local_out, **local)
+            else:
+                key = (
+                    "predictive_information"
+                    if "predictive_information" in local
+                    else next(iter(local))
+                )
+                save_npy(local_out, local[key])
     except UnknownNameError as exc:
         raise click.ClickException(str(exc)) from None
     except click.BadParameter as exc:
         raise click.ClickException(exc.format_message()) from None
-    except (ValueError, TypeError, PluginLoadError) as exc:
+    except (ValueError, TypeError, NotImplementedError, PluginLoadError, OSError) as exc:
         raise click.ClickException(str(exc).splitlines()[0]) from None
 
     unit = "normalised" if getattr(est, "normalise", False) else est.unit
@@ -213,11 +250,19 @@ def estimate(
             "params": {k: v for k, v in est.get_params().items() if _jsonable(v)},
         }
         out.update(results)
+        if p_values:
+            out["p_values"] = p_values
+            out["n_surrogates"] = significance
+        if local_out is not None:
+            out["local"] = str(local_out)
         click.echo(json.dumps(out))
         return
     click.echo(f"{path.name}: {arr.shape[0]} samples x {arr.shape[1]} dims, method {method}")
     for name, value in results.items():
-        click.echo(f"{name}: {value:.6g} {unit}")
+        p = f" (p = {p_values[name]:.4g}, {significance} surrogates)" if name in p_values else ""
+        click.echo(f"{name}: {value:.6g} {unit}{p}")
+    if local_out is not None:
+        click.echo(f"local values written to {local_out}")
 
 
 def _jsonable(v: Any) -> bool:

@@ -148,3 +148,34 @@ def test_parse_param_literals():
     assert parse_param("normalise=true") == ("normalise", True)
     assert parse_param("estimator=binned") == ("estimator", "binned")
     assert parse_param("seed=None") == ("seed", None)
+
+
+def test_local_values_written_atomically(runner, trace, tmp_path):
+    path, s = trace
+    est = estimators.get("binned")
+    out = tmp_path / "local.npy"
+    res = runner.invoke(main, ["estimate", str(path), "--local", str(out)])
+    assert res.exit_code == 0, res.output
+    local = np.load(out)
+    assert local.shape == (len(s) - 1,)
+    assert local.mean() == pytest.approx(est.predictive_information(s), abs=1e-12)
+    outz = tmp_path / "local.npz"
+    res = runner.invoke(main, ["estimate", str(path), "--local", str(outz)])
+    assert res.exit_code == 0, res.output
+    with np.load(outz) as z:
+        assert z["entropy"].mean() == pytest.approx(est.entropy(s), abs=1e-12)
+        assert z["predictive_information"].shape == (len(s) - 1,)
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []
+
+
+def test_significance_option(runner, trace, tmp_path):
+    path, s = trace
+    out = run_json(runner, ["estimate", str(path), "--significance", "99"])
+    assert out["n_surrogates"] == 99
+    assert out["p_values"]["predictive_information"] == pytest.approx(1 / 100)
+    assert "entropy" not in out["p_values"]
+    noise = tmp_path / "noise.npy"
+    np.save(noise, np.random.default_rng(0).normal(size=500))
+    res = runner.invoke(main, ["estimate", str(noise), "--measure", "pi", "--significance", "50"])
+    assert res.exit_code == 0 and "50 surrogates" in res.stdout
+    _fails(runner, ["estimate", str(path), "--significance", "0"], "--significance")

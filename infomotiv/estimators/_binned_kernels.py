@@ -16,7 +16,9 @@ which keeps counts exact without ever allocating ``prod(bins)`` cells.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
+
+from ._correction_kernels import entropy_of_counts
 
 # Largest alphabet for which mixed-radix codes are formed without re-ranking.
 _CODE_LIMIT = 1 << 62
@@ -302,3 +304,189 @@ def _pi_1d_dense(s, lo, hi, b, lag):
     if bad:
         return np.nan
     return _mi_of_dense_table(joint, b, n)
+
+
+# -- counts, corrections, local values and surrogates (issue 7) ------------------------------
+@njit(cache=True)
+def dense_codes(codes, K):
+    """Codes usable as indices of a dense count array: (codes, alphabet bound)."""
+    if K <= dense_limit(codes.shape[0]):
+        return codes, K
+    return rerank(codes)
+
+
+@njit(cache=True)
+def nonzero_counts(codes, K):
+    """The non-zero counts of the codes, in code order."""
+    d, Kd = dense_codes(codes, K)
+    counts = np.zeros(Kd, np.int64)
+    for c in d:
+        counts[c] += 1
+    m = 0
+    for c in counts:
+        if c > 0:
+            m += 1
+    out = np.empty(m, np.int64)
+    m = 0
+    for c in counts:
+        if c > 0:
+            out[m] = c
+            m += 1
+    return out
+
+
+@njit(cache=True)
+def corrected_entropy_of_codes(codes, K, alphabet, method):
+    """Entropy (nats) of codes with a bias correction; ``alphabet`` = true |X|."""
+    return entropy_of_counts(nonzero_counts(codes, K), codes.shape[0], alphabet, method)
+
+
+@njit(cache=True)
+def corrected_mi_of_codes(a, Ka, b, Kb, alpha_a, alpha_b, method):
+    """I(A;B) = H(A) + H(B) - H(A,B), each entropy with the same correction."""
+    ab, Kab = pair_codes(a, Ka, b, Kb)
+    return (
+        corrected_entropy_of_codes(a, Ka, alpha_a, method)
+        + corrected_entropy_of_codes(b, Kb, alpha_b, method)
+        - corrected_entropy_of_codes(ab, Kab, alpha_a * alpha_b, method)
+    )
+
+
+@njit(cache=True)
+def cmi_of_codes(a, Ka, b, Kb, c, Kc):
+    """Plug-in I(A;B|C) = H(A,C) + H(B,C) - H(A,B,C) - H(C), in nats."""
+    ac, Kac = pair_codes(a, Ka, c, Kc)
+    bc, Kbc = pair_codes(b, Kb, c, Kc)
+    abc, Kabc = pair_codes(a, Ka, bc, Kbc)
+    n = a.shape[0]
+    s = count_xlogx(abc, Kabc) + count_xlogx(c, Kc) - count_xlogx(ac, Kac) - count_xlogx(bc, Kbc)
+    return _clamp0(s / n)
+
+
+@njit(cache=True)
+def corrected_cmi_of_codes(a, Ka, b, Kb, c, Kc, alpha_a, alpha_b, alpha_c, method):
+    ac, Kac = pair_codes(a, Ka, c, Kc)
+    bc, Kbc = pair_codes(b, Kb, c, Kc)
+    abc, Kabc = pair_codes(a, Ka, bc, Kbc)
+    return (
+        corrected_entropy_of_codes(ac, Kac, alpha_a * alpha_c, method)
+        + corrected_entropy_of_codes(bc, Kbc, alpha_b * alpha_c, method)
+        - corrected_entropy_of_codes(abc, Kabc, alpha_a * alpha_b * alpha_c, method)
+        - corrected_entropy_of_codes(c, Kc, alpha_c, method)
+    )
+
+
+@njit(cache=True)
+def _counts_at(codes, K):
+    """For each sample, the count of its code."""
+    d, Kd = dense_codes(codes, K)
+    counts = np.zeros(Kd, np.int64)
+    for c in d:
+        counts[c] += 1
+    out = np.empty(codes.shape[0], np.int64)
+    for i in range(codes.shape[0]):
+        out[i] = counts[d[i]]
+    return out
+
+
+@njit(cache=True)
+def local_entropy_of_codes(codes, K):
+    """h(x_i) = -log p(x_i), nats; the mean is the plug-in entropy."""
+    n = codes.shape[0]
+    ca = _counts_at(codes, K)
+    out = np.empty(n)
+    for i in range(n):
+        out[i] = np.log(n / ca[i])
+    return out
+
+
+@njit(cache=True)
+def local_mi_of_codes(a, Ka, b, Kb):
+    """i(x_i; y_i) = log p(x_i, y_i) / (p(x_i) p(y_i)), nats; mean = plug-in MI."""
+    n = a.shape[0]
+    ab, Kab = pair_codes(a, Ka, b, Kb)
+    ca, cb, cab = _counts_at(a, Ka), _counts_at(b, Kb), _counts_at(ab, Kab)
+    out = np.empty(n)
+    for i in range(n):
+        out[i] = np.log(n * cab[i] / (ca[i] * cb[i]))
+    return out
+
+
+@njit(cache=True)
+def local_cmi_of_codes(a, Ka, b, Kb, c, Kc):
+    """i(x;y|z) = log p(x,y,z) p(z) / (p(x,z) p(y,z)), nats; mean = plug-in CMI."""
+    n = a.shape[0]
+    ac, Kac = pair_codes(a, Ka, c, Kc)
+    bc, Kbc = pair_codes(b, Kb, c, Kc)
+    abc, Kabc = pair_codes(a, Ka, bc, Kbc)
+    cc, cac, cbc, cabc = (
+        _counts_at(c, Kc),
+        _counts_at(ac, Kac),
+        _counts_at(bc, Kbc),
+        _counts_at(abc, Kabc),
+    )
+    out = np.empty(n)
+    for i in range(n):
+        out[i] = np.log(cabc[i] * cc[i] / (cac[i] * cbc[i]))
+    return out
+
+
+@njit(cache=True, parallel=True)
+def mi_null(a, Ka, b, Kb, perms):
+    """Plug-in I(A; B[perm]) for each row of ``perms``; rows run in parallel."""
+    a, Ka = dense_codes(a, Ka)
+    b, Kb = dense_codes(b, Kb)
+    m = perms.shape[0]
+    out = np.empty(m)
+    for r in prange(m):
+        out[r] = mi_of_codes(a, Ka, b[perms[r]], Kb)
+    return out
+
+
+@njit(cache=True, parallel=True)
+def cmi_null(a, Ka, b, Kb, c, Kc, perms):
+    """Plug-in I(A; B[perm] | C) for each row of ``perms``, in parallel."""
+    m = perms.shape[0]
+    out = np.empty(m)
+    for r in prange(m):
+        out[r] = cmi_of_codes(a, Ka, b[perms[r]], Kb, c, Kc)
+    return out
+
+
+@njit(cache=True)
+def column_codes(X, lo, hi, bins):
+    """Per-column bin indices (n, d) of X and the count of non-finite entries."""
+    n, d = X.shape
+    out = np.empty((n, d), np.int64)
+    bad = 0
+    for j in range(d):
+        b = np.int64(bins[j])
+        span = hi[j] - lo[j]
+        w = b / span if span > 0 else 0.0
+        bm = b - 1.0
+        for i in range(n):
+            v = X[i, j]
+            bad += _not_finite(v)
+            out[i, j] = _bin_index(v, lo[j], w, bm)
+    return out, bad
+
+
+@njit(cache=True)
+def embed_codes(C, bins, start, length, count):
+    """Joint codes of the blocks C[start+t : start+t+length, :], t < count.
+
+    The mixed-radix code runs over the block's rows (oldest first) and, within a
+    row, over the columns; re-ranked whenever the alphabet would overflow.
+    """
+    d = C.shape[1]
+    codes = np.zeros(count, np.int64)
+    K = np.int64(1)
+    for r in range(length):
+        for j in range(d):
+            b = np.int64(bins[j])
+            if K > _CODE_LIMIT // b:
+                codes, K = rerank(codes)
+            for t in range(count):
+                codes[t] = codes[t] * b + C[start + t + r, j]
+            K *= b
+    return codes, K

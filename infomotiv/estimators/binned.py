@@ -20,9 +20,15 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import check_base, check_int, check_real
+from .._validation import check_base, check_choice, check_int, check_real, raise_not_finite
 from . import _binned_kernels as K
+from . import _correction_kernels as CK
+from . import _embedding as emb
 from .base import Estimator
+
+_CORRECTION_CODES = {name: code for code, name in enumerate(CK.CORRECTIONS)}
+# exp() of more than this overflows a float (James–Stein needs |X| itself)
+_MAX_LOG_ALPHABET = 700.0
 
 __all__ = ["BinnedEstimator"]
 
@@ -77,14 +83,23 @@ class BinnedEstimator(Estimator):
         Logarithm base: bits, nats or another unit.
     normalise : bool, default False
         Divide by the log of the alphabet size, so values lie in [0, 1]:
-        H(X) by log|X|, I(X;Y) by log min(|X|, |Y|), PI by log|S|, where |X| is
+        H(X) by log|X|, I(X;Y) and I(X;Y|Z) by log min(|X|, |Y|), PI by log|S|
+        (block PI by min(past, future) log|S|), TE by log|target|, where |X| is
         the number of joint bins of X's columns (prod of their ``bins``). The
         ratio is unit-free: ``base`` does not change it.
+    correction : str, default "none"
+        Bias correction of every entropy, and so of the MI, CMI, PI and TE built
+        from them: "none" (plug-in), "miller-madow", "grassberger" (1988 form),
+        "chao-shen" or "james-stein" (shrinkage towards uniform over all
+        prod(bins) cells); formulas in :mod:`._correction_kernels`. Local values
+        are always the plug-in ones (their mean is the plug-in estimate).
 
     Notes
     -----
     Bin index of v in a column: ``k = floor((v - lo) * (bins / (hi - lo)))``,
-    clipped to [0, bins - 1]. Joint entropies use mixed-radix joint bin codes;
+    clipped to [0, bins - 1]. Block PI and transfer entropy bin the whole series
+    once (data-adaptive edges from all its samples) and embed the codes.
+    Joint entropies use mixed-radix joint bin codes;
     alphabets up to 4n + 4096 are counted densely in O(n), larger ones by
     sorting, so ``bins**d`` is never allocated. For ``mutual_information`` a
     per-column ``bins``/``range`` lists x's columns then y's (length dx + dy),
@@ -101,11 +116,14 @@ class BinnedEstimator(Estimator):
         range: tuple[float, float] | Sequence[tuple[float, float]] | None = None,  # noqa: A002
         base: float | str = 2,
         normalise: bool = False,
+        correction: str = "none",
     ) -> None:
         self.bins = bins
         self.range = range
         self.base = base
         self.normalise = normalise
+        self.correction = correction
+        check_choice(correction, "correction", CK.CORRECTIONS)
         self._bins = _check_bins(bins)
         self._range = _check_range(range)
         check_base(base)
@@ -126,8 +144,8 @@ class BinnedEstimator(Estimator):
         if isinstance(bins, tuple):
             if len(bins) == total:
                 b = bins[offset : offset + d]
-            elif len(bins) == d:
-                b = bins
+            elif d % len(bins) == 0:  # one spec per column, repeated over blocks
+                b = bins * (d // len(bins))
             else:
                 raise ValueError(
                     f"bins has {len(bins)} entries but {what} has {d} column(s)"
@@ -141,8 +159,8 @@ class BinnedEstimator(Estimator):
         elif isinstance(rng[0], tuple):
             if len(rng) == total:
                 r = rng[offset : offset + d]
-            elif len(rng) == d:
-                r = rng
+            elif d % len(rng) == 0:
+                r = rng * (d // len(rng))
             else:
                 raise ValueError(
                     f"range has {len(rng)} pairs but {what} has {d} column(s)"
@@ -168,12 +186,37 @@ class BinnedEstimator(Estimator):
             return spec[1], spec[2]
         return K.column_ranges(X)
 
+    def _codes(self, X: np.ndarray, spec, name: str) -> tuple[np.ndarray, int]:
+        """Joint bin codes of all columns of X and their alphabet bound."""
+        lo, hi = self._edges(X, spec)
+        codes, alphabet, bad = K.joint_codes(X, spec[3], lo, hi, spec[0])
+        if bad:
+            raise_not_finite((X, name))
+        return codes, alphabet
+
+    def _series_codes(self, S: np.ndarray, name: str):
+        """Per-column codes of a whole series (edges from all its samples)."""
+        d = S.shape[1]
+        spec = self._column_spec(d, 0, d, name)
+        lo, hi = self._edges(S, spec)
+        C, bad = K.column_codes(S, lo, hi, spec[0])
+        if bad:
+            raise_not_finite((S, name))
+        return C, spec[0], spec[4]
+
+    @property
+    def _method(self) -> int:
+        return _CORRECTION_CODES[self.correction]
+
     # -- hooks ----------------------------------------------------------------
     def _entropy(self, X: np.ndarray) -> float:
         d = X.shape[1]
         spec = self._column_spec(d, 0, d, "x")
-        lo, hi = self._edges(X, spec)
-        return K.entropy_kernel(X, spec[3], lo, hi, spec[0])
+        if self._method == CK.NONE:
+            lo, hi = self._edges(X, spec)
+            return K.entropy_kernel(X, spec[3], lo, hi, spec[0])
+        codes, alphabet = self._codes(X, spec, "x")
+        return K.corrected_entropy_of_codes(codes, alphabet, self._alphabet(spec[4]), self._method)
 
     def _mi_specs(self, X: np.ndarray, Y: np.ndarray):
         dx, dy = X.shape[1], Y.shape[1]
@@ -184,17 +227,144 @@ class BinnedEstimator(Estimator):
 
     def _mutual_information(self, X: np.ndarray, Y: np.ndarray) -> float:
         sx, sy = self._mi_specs(X, Y)
-        xlo, xhi = self._edges(X, sx)
-        ylo, yhi = self._edges(Y, sy)
-        return K.mi_kernel(X, sx[3], xlo, xhi, sx[0], Y, sy[3], ylo, yhi, sy[0])
+        if self._method == CK.NONE:
+            xlo, xhi = self._edges(X, sx)
+            ylo, yhi = self._edges(Y, sy)
+            return K.mi_kernel(X, sx[3], xlo, xhi, sx[0], Y, sy[3], ylo, yhi, sy[0])
+        a, Ka = self._codes(X, sx, "x")
+        b, Kb = self._codes(Y, sy, "y")
+        return self._mi_codes(a, Ka, b, Kb, sx[4], sy[4])
+
+    def _mi_codes(self, a, Ka, b, Kb, log_a, log_b) -> float:
+        if self._method == CK.NONE:
+            return K.mi_of_codes(a, Ka, b, Kb)
+        return K.corrected_mi_of_codes(
+            a, Ka, b, Kb, self._alphabet(log_a), self._alphabet(log_b), self._method
+        )
+
+    def _cmi_codes(self, a, Ka, b, Kb, c, Kc, log_a, log_b, log_c) -> float:
+        if self._method == CK.NONE:
+            return K.cmi_of_codes(a, Ka, b, Kb, c, Kc)
+        al = self._alphabet
+        return K.corrected_cmi_of_codes(
+            a, Ka, b, Kb, c, Kc, al(log_a), al(log_b), al(log_c), self._method
+        )
 
     def _predictive_information(self, S: np.ndarray, lag: int) -> float:
+        if self._method != CK.NONE:
+            return self._block_pi(S, lag, 1, 1)
         d = S.shape[1]
         spec = self._column_spec(d, 0, d, "s")
         lo, hi = self._edges(S, spec)
         return K.pi_kernel(S, lo, hi, spec[0], lag)
 
+    def _pi_codes(self, S, lag, past, future):
+        C, bins, log_s = self._series_codes(S, "s")
+        b = emb.pi_blocks(S.shape[0], lag, past, future)
+        p, Kp = K.embed_codes(C, bins, b.past_start, past, b.n)
+        f, Kf = K.embed_codes(C, bins, b.future_start, future, b.n)
+        return p, Kp, f, Kf, past * log_s, future * log_s
+
+    def _block_pi(self, S: np.ndarray, lag: int, past: int, future: int) -> float:
+        return self._mi_codes(*self._pi_codes(S, lag, past, future))
+
+    def _cmi_specs(self, X, Y, Z):
+        dx, dy, dz = X.shape[1], Y.shape[1], Z.shape[1]
+        tot = dx + dy + dz
+        return (
+            self._column_spec(dx, 0, tot, "x"),
+            self._column_spec(dy, dx, tot, "y"),
+            self._column_spec(dz, dx + dy, tot, "z"),
+        )
+
+    def _cmi_all_codes(self, X, Y, Z):
+        sx, sy, sz = self._cmi_specs(X, Y, Z)
+        a, Ka = self._codes(X, sx, "x")
+        b, Kb = self._codes(Y, sy, "y")
+        c, Kc = self._codes(Z, sz, "z")
+        return a, Ka, b, Kb, c, Kc, sx[4], sy[4], sz[4]
+
+    def _conditional_mutual_information(self, X, Y, Z) -> float:
+        return self._cmi_codes(*self._cmi_all_codes(X, Y, Z))
+
+    def _te_codes(self, src, tgt, k, l, lag):
+        """Codes of (target future, source history, target history)."""
+        Cs, bs, log_s = self._series_codes(src, "source")
+        Ct, bt, log_t = self._series_codes(tgt, "target")
+        b = emb.te_blocks(tgt.shape[0], k, l, lag)
+        f, Kf = K.embed_codes(Ct, bt, b.future_start, 1, b.n)
+        y, Ky = K.embed_codes(Cs, bs, b.source_start, l, b.n)
+        x, Kx = K.embed_codes(Ct, bt, b.target_start, k, b.n)
+        return f, Kf, y, Ky, x, Kx, log_t, l * log_s, k * log_t
+
+    def _transfer_entropy(self, src, tgt, k, l, lag) -> float:
+        return self._cmi_codes(*self._te_codes(src, tgt, k, l, lag))
+
+    # -- local values (plug-in) -----------------------------------------------
+    def _local_entropy(self, X: np.ndarray) -> np.ndarray:
+        d = X.shape[1]
+        codes, alphabet = self._codes(X, self._column_spec(d, 0, d, "x"), "x")
+        return K.local_entropy_of_codes(codes, alphabet)
+
+    def _local_mutual_information(self, X, Y) -> np.ndarray:
+        sx, sy = self._mi_specs(X, Y)
+        a, Ka = self._codes(X, sx, "x")
+        b, Kb = self._codes(Y, sy, "y")
+        return K.local_mi_of_codes(a, Ka, b, Kb)
+
+    def _local_block_pi(self, S, lag, past, future) -> np.ndarray:
+        p, Kp, f, Kf, _, _ = self._pi_codes(S, lag, past, future)
+        return K.local_mi_of_codes(p, Kp, f, Kf)
+
+    def _local_conditional_mutual_information(self, X, Y, Z) -> np.ndarray:
+        a, Ka, b, Kb, c, Kc, *_ = self._cmi_all_codes(X, Y, Z)
+        return K.local_cmi_of_codes(a, Ka, b, Kb, c, Kc)
+
+    def _local_transfer_entropy(self, src, tgt, k, l, lag) -> np.ndarray:
+        f, Kf, y, Ky, x, Kx, *_ = self._te_codes(src, tgt, k, l, lag)
+        return K.local_cmi_of_codes(f, Kf, y, Ky, x, Kx)
+
+    # -- significance: codes once, surrogates in one parallel jitted call --------
+    def _prepare_test(self, measure, data, kw):
+        if measure == "mutual_information":
+            X, Y = data
+            sx, sy = self._mi_specs(X, Y)
+            a, Ka = self._codes(X, sx, "x")
+            b, Kb = self._codes(Y, sy, "y")
+            return (a, Ka, sx[4]), (b, Kb, sy[4]), None, X.shape[0]
+        if measure == "predictive_information":
+            p, Kp, f, Kf, lp, lf = self._pi_codes(data[0], kw["lag"], kw["past"], kw["future"])
+            return (p, Kp, lp), (f, Kf, lf), None, p.shape[0]
+        if measure == "conditional_mutual_information":
+            a, Ka, b, Kb, c, Kc, la, lb, lc = self._cmi_all_codes(*data)
+        else:
+            a, Ka, b, Kb, c, Kc, la, lb, lc = self._te_codes(*data, kw["k"], kw["l"], kw["lag"])
+        return (a, Ka, la), (b, Kb, lb), (c, Kc, lc), a.shape[0]
+
+    def _null_distribution(self, A, B, C, perms):
+        (a, Ka, la), (b, Kb, lb) = A, B
+        if self._method == CK.NONE:
+            if C is None:
+                return K.mi_null(a, Ka, b, Kb, perms)
+            return K.cmi_null(a, Ka, b, Kb, C[0], C[1], perms)
+        out = np.empty(perms.shape[0])
+        for r, perm in enumerate(perms):
+            if C is None:
+                out[r] = self._mi_codes(a, Ka, b[perm], Kb, la, lb)
+            else:
+                out[r] = self._cmi_codes(a, Ka, b[perm], Kb, C[0], C[1], la, lb, C[2])
+        return out
+
     # -- normalisation ------------------------------------------------------
+    def _alphabet(self, log_alphabet: float) -> float:
+        """|X| as a float, for James–Stein's uniform target."""
+        if self.correction == "james-stein" and log_alphabet > _MAX_LOG_ALPHABET:
+            raise ValueError(
+                "correction='james-stein' needs a countable alphabet: prod(bins) is "
+                f"e^{log_alphabet:.0f}; use fewer bins or columns"
+            )
+        return math.exp(log_alphabet)
+
     def _log_alphabet(self, X: np.ndarray) -> float:
         d = X.shape[1]
         return self._column_spec(d, 0, d, "x")[4]
