@@ -256,19 +256,7 @@ def pi_kernel(S, lo, hi, bins, lag):
 @njit(cache=True)
 def _mi_of_dense_table(joint, K, n):
     """I(A;B) in nats from a dense K x K table of pair counts (row = A)."""
-    s_ab = 0.0
-    s_a = 0.0
-    col = np.zeros(K, np.int64)
-    for a in range(K):
-        row = 0
-        base = a * K
-        for b in range(K):
-            c = joint[base + b]
-            row += c
-            col[b] += c
-            s_ab += _xlogx(c)
-        s_a += _xlogx(row)
-    return _clamp0(np.log(n) + (s_ab - s_a - _xlogx_sum_dense(col)) / n)
+    return _mi_of_rect_table(joint, K, K, n)
 
 
 @njit(cache=True)
@@ -433,14 +421,43 @@ def local_cmi_of_codes(a, Ka, b, Kb, c, Kc):
 
 @njit(cache=True, parallel=True)
 def mi_null(a, Ka, b, Kb, perms):
-    """Plug-in I(A; B[perm]) for each row of ``perms``; rows run in parallel."""
+    """Plug-in I(A; B[perm]) for each row of ``perms``; rows run in parallel.
+
+    With a small joint alphabet each surrogate is one pass into a dense table.
+    """
     a, Ka = dense_codes(a, Ka)
     b, Kb = dense_codes(b, Kb)
-    m = perms.shape[0]
+    m, n = perms.shape
     out = np.empty(m)
+    if Ka <= _CODE_LIMIT // Kb and Ka * Kb <= dense_limit(n):
+        for r in prange(m):
+            joint = np.zeros(Ka * Kb, np.int64)
+            perm = perms[r]
+            for i in range(n):
+                joint[a[i] * Kb + b[perm[i]]] += 1
+            out[r] = _mi_of_rect_table(joint, Ka, Kb, n)
+        return out
     for r in prange(m):
         out[r] = mi_of_codes(a, Ka, b[perms[r]], Kb)
     return out
+
+
+@njit(cache=True)
+def _mi_of_rect_table(joint, Ka, Kb, n):
+    """I(A;B) in nats from a dense Ka x Kb table of pair counts (row = A)."""
+    s_ab = 0.0
+    s_a = 0.0
+    col = np.zeros(Kb, np.int64)
+    for i in range(Ka):
+        row = 0
+        base = i * Kb
+        for j in range(Kb):
+            c = joint[base + j]
+            row += c
+            col[j] += c
+            s_ab += _xlogx(c)
+        s_a += _xlogx(row)
+    return _clamp0(np.log(n) + (s_ab - s_a - _xlogx_sum_dense(col)) / n)
 
 
 @njit(cache=True, parallel=True)
