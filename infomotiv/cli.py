@@ -277,6 +277,10 @@ from .tasks.render import render_command  # noqa: E402  (hexapod issue: `infomot
 
 main.add_command(render_command)
 
+from .experiments.cli_run import run_command  # noqa: E402  (cart-pole issue: `infomotiv run`)
+
+main.add_command(run_command)
+
 
 if __name__ == "__main__":  # pragma: no cover
     main()

@@ -1,0 +1,102 @@
+"""``infomotiv run``: one learning run from the command line (thin layer over
+:func:`infomotiv.experiments.run`).
+
+``infomotiv run cartpole-swingup --irf pi --gamma 0.0125 --batches 2000 --seed 3
+--out results/`` shows a progress bar and writes ``results/<run_id>.npz`` and
+``.json`` atomically (every ``--save-every`` batches and at the end).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import click
+
+__all__ = ["run_command"]
+
+
+def _params(items: tuple[str, ...], option: str) -> dict[str, Any]:
+    from ..cli import parse_param
+
+    out: dict[str, Any] = {}
+    for text in items:
+        try:
+            name, value = parse_param(text)
+        except click.BadParameter as exc:
+            raise click.BadParameter(exc.format_message(), param_hint=option) from None
+        out[name] = value
+    return out
+
+
+@click.command("run")
+@click.argument("task")
+@click.option(
+    "--irf",
+    type=click.Choice(["pi", "entropy", "none"]),
+    default="pi",
+    show_default=True,
+    help="Intrinsic reward: one-step predictive information, entropy, or none.",
+)
+@click.option("--gamma", type=float, default=0.0, show_default=True, help="IRF weight gamma.")
+@click.option("--batches", type=int, default=10000, show_default=True, help="Learning batches.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the run.")
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("results"),
+    show_default=True,
+    help="Directory for <run_id>.npz / .json.",
+)
+@click.option("--learner", default="pgpe", show_default=True, help="Registered learner.")
+@click.option("--estimator", default="binned", show_default=True, help="Registered estimator.")
+@click.option("--combiner", default="linear", show_default=True, help="Registered combiner.")
+@click.option("--task-param", "task_params", multiple=True, metavar="NAME=VALUE")
+@click.option("--learner-param", "learner_params", multiple=True, metavar="NAME=VALUE")
+@click.option("--estimator-param", "estimator_params", multiple=True, metavar="NAME=VALUE")
+@click.option("--combiner-param", "combiner_params", multiple=True, metavar="NAME=VALUE")
+@click.option("--save-every", type=int, default=100, show_default=True, help="Checkpoint period.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def run_command(
+    task: str,
+    irf: str,
+    gamma: float,
+    batches: int,
+    seed: int,
+    out: Path,
+    learner: str,
+    estimator: str,
+    combiner: str,
+    task_params: tuple[str, ...],
+    learner_params: tuple[str, ...],
+    estimator_params: tuple[str, ...],
+    combiner_params: tuple[str, ...],
+    save_every: int,
+    quiet: bool,
+) -> None:
+    """Learn TASK (e.g. cartpole-swingup) and write the per-batch record to --out."""
+    from ..registry import PluginLoadError, UnknownNameError
+    from .run import run, run_id
+
+    kwargs = {
+        "task_params": _params(task_params, "--task-param"),
+        "learner_params": _params(learner_params, "--learner-param"),
+        "estimator_params": _params(estimator_params, "--estimator-param"),
+        "combiner_params": _params(combiner_params, "--combiner-param"),
+    }
+    try:
+        res = run(
+            task=task, learner=learner, irf=None if irf == "none" else irf,
+            estimator=estimator, combiner=combiner, gamma=gamma, batches=batches,
+            seed=seed, out=out, save_every=save_every, progress=not quiet, **kwargs,
+        )  # fmt: skip
+    except UnknownNameError as exc:
+        raise click.ClickException(str(exc)) from None
+    except (ValueError, TypeError, PluginLoadError, OSError) as exc:
+        raise click.ClickException(str(exc).splitlines()[0]) from None
+    name = run_id(res.config)
+    tail = res.r_ex[-max(1, len(res.r_ex) // 10) :].mean()
+    click.echo(
+        f"{out / name}.npz: {len(res.r_ex)} batches in {res.wall_time:.1f} s; "
+        f"mean R_ex over the last 10% {tail:.1f}, best R_ex {res.best_r_ex:.1f}"
+    )
