@@ -9,8 +9,13 @@ drawn at random so only the learner is timed. Side by side in one run:
   plain SGD on raw rewards, the closest to the paper's rule), if installed
   (``pip install torch evotorch``); torch is held to one thread, as small
   tensors only pay for more;
-* for scale, a lower bound on one episode: T = 2000 steps of a 156-weight tanh
-  controller in a bare numpy loop (no physics at all).
+* for scale, the batch of 4 episodes the learner waits for: the jitted
+  cart-pole swing-up (controller B, 29 parameters, T = 2000) and the MuJoCo
+  self-rescue hexapod (156 parameters, T = 1250; skipped with --quick), without
+  the intrinsic-reward estimate (which only adds to an episode's cost).
+
+The learners' repeats are interleaved (one round of every learner per repeat),
+so a load change on the machine hits all of them alike; medians are reported.
 
 pgpelib (NNAISENSE's numpy PGPE) is not on PyPI and is not benchmarked.
 
@@ -37,21 +42,23 @@ ROLLOUTS = 2
 POP = 2 * ROLLOUTS
 
 
-def per_batch(step: Callable[[], None], batches: int, repeats: int) -> float:
-    """Median over ``repeats`` of the mean seconds per call of ``step``."""
-    for _ in range(min(batches, 50)):  # warm-up
-        step()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(batches):
+def interleaved(steps: dict[str, Callable[[], None]], batches: dict[str, int], repeats: int):
+    """Median over ``repeats`` rounds of the mean seconds per call of each step."""
+    for step in steps.values():  # warm-up (and JIT compilation)
+        for _ in range(50):
             step()
-        times.append((time.perf_counter() - t0) / batches)
-    return statistics.median(times)
+    times: dict[str, list[float]] = {name: [] for name in steps}
+    for _ in range(repeats):
+        for name, step in steps.items():
+            t0 = time.perf_counter()
+            for _ in range(batches[name]):
+                step()
+            times[name].append((time.perf_counter() - t0) / batches[name])
+    return {name: statistics.median(t) for name, t in times.items()}
 
 
-def infomotiv_step(name: str) -> Callable[[], None]:
-    opt = learners.get(name, n_params=N_PARAMS, seed=0)
+def infomotiv_step(name: str, n_params: int) -> Callable[[], None]:
+    opt = learners.get(name, n_params=n_params, seed=0)
     rewards = np.random.default_rng(1).normal(size=(1000, POP))
     i = [0]
 
@@ -63,18 +70,18 @@ def infomotiv_step(name: str) -> Callable[[], None]:
     return step
 
 
-def numpy_pgpe_step() -> Callable[[], None]:
+def numpy_pgpe_step(n_params: int) -> Callable[[], None]:
     """The same PGPE arithmetic as infomotiv's, with no validation or bookkeeping."""
     rng = np.random.default_rng(0)
     rewards = np.random.default_rng(1).normal(size=(1000, POP))
-    st = {"mu": np.zeros(N_PARAMS), "sigma": np.full(N_PARAMS, 2.0), "m": -np.inf, "b": 0.0}
+    st = {"mu": np.zeros(n_params), "sigma": np.full(n_params, 2.0), "m": -np.inf, "b": 0.0}
     i = [0]
     alpha = 0.1
 
     def step() -> None:
         mu, sigma = st["mu"], st["sigma"]
-        eps = rng.standard_normal((ROLLOUTS, N_PARAMS)) * sigma
-        thetas = np.empty((POP, N_PARAMS))
+        eps = rng.standard_normal((ROLLOUTS, n_params)) * sigma
+        thetas = np.empty((POP, n_params))
         thetas[0::2] = mu + eps
         thetas[1::2] = mu - eps
         r = rewards[i[0] % 1000]
@@ -95,7 +102,7 @@ def numpy_pgpe_step() -> Callable[[], None]:
     return step
 
 
-def evotorch_step() -> Callable[[], None] | None:
+def evotorch_step(n_params: int) -> Callable[[], None] | None:
     try:
         import torch
         from evotorch.algorithms.functional import pgpe, pgpe_ask, pgpe_tell
@@ -104,7 +111,7 @@ def evotorch_step() -> Callable[[], None] | None:
     torch.set_num_threads(1)
     state = [
         pgpe(
-            center_init=torch.zeros(N_PARAMS, dtype=torch.float64),
+            center_init=torch.zeros(n_params, dtype=torch.float64),
             center_learning_rate=0.1,
             stdev_learning_rate=0.1,
             objective_sense="max",
@@ -125,17 +132,19 @@ def evotorch_step() -> Callable[[], None] | None:
     return step
 
 
-def episode_lower_bound(T: int = 2000) -> float:
-    """Seconds for T steps of a 12x13 tanh controller (156 weights), no physics."""
-    rng = np.random.default_rng(0)
-    W = rng.normal(size=(12, 13))
-    x = np.zeros(13)
-    x[12] = 1.0
-    t0 = time.perf_counter()
-    for _ in range(T):
-        y = np.tanh(W @ x)
-        x[:12] = y
-    return time.perf_counter() - t0
+def episode_batch(task_name: str, repeats: int, **params: object) -> float:
+    """Median seconds of ``evaluate_batch`` on 4 small random policies of a task."""
+    from infomotiv import tasks
+
+    task = tasks.get(task_name, **params)
+    thetas = 0.1 * np.random.default_rng(0).normal(size=(POP, task.n_params))
+    task.evaluate_batch(thetas)  # warm-up (and JIT compilation)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        task.evaluate_batch(thetas)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
 
 
 def atomic_write(path: str, text: str) -> None:
@@ -146,18 +155,13 @@ def atomic_write(path: str, text: str) -> None:
     os.replace(tmp, path)
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="fewer batches (smoke test)")
-    ap.add_argument("--out", help="also write the results as JSON here")
-    args = ap.parse_args()
-    batches, repeats = (200, 3) if args.quick else (3000, 7)
-
-    rows: list[tuple[str, float]] = []
-    for name in ("pgpe", "random-search", "random-sampling"):
-        rows.append((f"infomotiv {name}", per_batch(infomotiv_step(name), batches, repeats)))
-    rows.append(("plain numpy PGPE loop", per_batch(numpy_pgpe_step(), batches, repeats)))
-    evo = evotorch_step()
+def learner_table(n_params: int, batches: int, repeats: int, episode: float) -> list:
+    steps = {
+        f"infomotiv {name}": infomotiv_step(name, n_params)
+        for name in ("pgpe", "random-search", "random-sampling")
+    }
+    steps["plain numpy PGPE loop (no checks)"] = numpy_pgpe_step(n_params)
+    evo = evotorch_step(n_params)
     if evo is None:
         print("evotorch not installed: skipped")
     else:
@@ -165,25 +169,44 @@ def main() -> None:
         import torch
 
         label = f"evotorch {evotorch.__version__} functional PGPE (torch {torch.__version__})"
-        rows.append((label, per_batch(evo, max(batches // 3, 50), repeats)))
-    episode = statistics.median(episode_lower_bound() for _ in range(5))
-
-    ref = rows[0][1]
-    print(f"# n_params={N_PARAMS}, population={POP}; {platform.processor() or platform.machine()}")
-    print(f"# python {platform.python_version()}, numpy {np.__version__}")
-    print("| learner | us per batch (ask + tell) | vs infomotiv pgpe | share of one episode* |")
+        steps[label] = evo
+    n = {name: batches for name in steps}
+    n.update({name: max(batches // 5, 50) for name in steps if name.startswith("evotorch")})
+    result = interleaved(steps, n, repeats)
+    ref = result["infomotiv pgpe"]
+    print(f"\nn_params = {n_params}, population = {POP}")
+    print("| learner | us per batch (ask + tell) | vs infomotiv pgpe | share of the episodes |")
     print("| --- | ---: | ---: | ---: |")
-    for label, t in rows:
-        print(f"| {label} | {t * 1e6:.1f} | {t / ref:.2f}x | {100 * t / episode:.2f} % |")
-    print(
-        f"\n*episode lower bound (T=2000, 156-weight tanh net, no physics): {episode * 1e3:.1f} ms"
-    )
+    for label, t in result.items():
+        print(f"| {label} | {t * 1e6:.1f} | {t / ref:.2f}x | {100 * t / episode:.3g} % |")
+    return [(label, n_params, t) for label, t in result.items()]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer batches, no hexapod (smoke test)")
+    ap.add_argument("--out", help="also write the results as JSON here")
+    args = ap.parse_args()
+    batches, repeats = (200, 3) if args.quick else (2000, 9)
+
+    print(f"# {platform.machine()}, python {platform.python_version()}, numpy {np.__version__}")
+    cart = episode_batch("cartpole-swingup", 5 if args.quick else 21, controller="B")
+    print(f"cart-pole swing-up, controller B, 4 episodes of T=2000: {cart * 1e3:.2f} ms")
+    rows = learner_table(29, batches, repeats, cart)
+    hexa = None
+    if not args.quick:
+        hexa = episode_batch("hexapod-rescue", 3)
+        print(f"\nhexapod-rescue, 4 episodes of T=1250: {hexa:.2f} s")
+    rows += learner_table(N_PARAMS, batches, repeats, hexa if hexa else cart)
+    if hexa is None:
+        print("(--quick: shares for n_params=156 are of the cart-pole batch)")
     if args.out:
         payload = {
-            "n_params": N_PARAMS,
             "population": POP,
-            "seconds_per_batch": dict(rows),
-            "episode_lower_bound_s": episode,
+            "seconds_per_batch": [
+                {"learner": label, "n_params": n, "seconds": t} for label, n, t in rows
+            ],
+            "episodes_seconds": {"cartpole-swingup-B": cart, "hexapod-rescue": hexa},
         }
         atomic_write(args.out, json.dumps(payload, indent=2))
 

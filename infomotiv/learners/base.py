@@ -40,7 +40,7 @@ import numpy as np
 from .._params import ParamsMixin
 from .._validation import check_int, check_real, check_vector
 
-__all__ = ["Learner", "check_mu_sigma", "symmetric_pairs"]
+__all__ = ["Learner", "check_mu_sigma"]
 
 #: version of the layout of :meth:`Learner.state_dict`
 STATE_VERSION = 1
@@ -103,14 +103,6 @@ def check_mu_sigma(
         if not (np.isfinite(sigma).all() and (sigma > 0).all()):
             raise ValueError(f"{sigma_name} must be finite and > 0 everywhere")
     return n_params, mu, sigma
-
-
-def symmetric_pairs(mu: np.ndarray, eps: np.ndarray) -> np.ndarray:
-    """Rows ``mu + eps[0], mu - eps[0], mu + eps[1], ...`` for eps of shape (k, n)."""
-    thetas = np.empty((2 * eps.shape[0], mu.shape[0]))
-    thetas[0::2] = mu + eps
-    thetas[1::2] = mu - eps
-    return thetas
 
 
 def _is_numeric(x: Any) -> bool:

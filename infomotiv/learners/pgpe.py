@@ -14,7 +14,8 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_int, check_real
-from .base import Learner, symmetric_pairs
+from ._kernels import pgpe_update, symmetric_pairs
+from .base import Learner
 
 __all__ = ["PGPE"]
 
@@ -136,27 +137,19 @@ class PGPE(Learner):
         return symmetric_pairs(self._mu, eps)
 
     def _update(self, thetas: np.ndarray, rewards: np.ndarray) -> dict[str, Any]:
-        eps = self._eps
-        assert eps is not None  # set by _ask, which tell() requires
-        rp, rm = rewards[0::2], rewards[1::2]
-        pair_mean = 0.5 * (rp + rm)
-        # (1) maximal reward over everything seen, this batch included
-        m = max(self._m, float(rewards.max()))
-        # (2) baseline from the first batch
-        b = float(pair_mean.mean()) if self._batch == 0 else self._b
-        # (3) steps, zero where a denominator vanishes
-        den_mu = (m - rp) + (m - rm)
-        coef_mu = np.divide(rp - rm, den_mu, out=np.zeros_like(den_mu), where=den_mu != 0)
-        d_mu = self.alpha * (coef_mu @ eps) / self.rollouts
+        assert self._eps is not None  # set by _ask, which tell() requires
         alpha_sigma = self.alpha if self.alpha_sigma is None else self.alpha_sigma
-        sigma = self._sigma
-        m_b = m - b
-        if m_b != 0:
-            coef_sigma = (pair_mean - b) / m_b
-            d_sigma = (alpha_sigma / self.rollouts) * (coef_sigma @ (eps**2 - sigma**2)) / sigma
-        else:
-            d_sigma = np.zeros_like(sigma)
-        new_sigma = np.maximum(sigma + d_sigma, self.sigma_floor)
-        # (4) baseline update
-        new_b = (1.0 - self.delta) * b + self.delta * float(pair_mean.mean())
-        return {"mu": self._mu + d_mu, "sigma": new_sigma, "m": m, "b": new_b}
+        mu, sigma, m, b = pgpe_update(
+            self._mu,
+            self._sigma,
+            self._eps,
+            rewards,
+            float(self._m),
+            float(self._b),
+            self._batch == 0,
+            self.alpha,
+            alpha_sigma,
+            self.delta,
+            self.sigma_floor,
+        )
+        return {"mu": mu, "sigma": sigma, "m": m, "b": b}

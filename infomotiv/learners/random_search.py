@@ -13,7 +13,8 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_int, check_real
-from .base import Learner, symmetric_pairs
+from ._kernels import ars_update, symmetric_pairs
+from .base import Learner
 
 __all__ = ["RandomSearch", "RandomSampling"]
 
@@ -90,21 +91,10 @@ class RandomSearch(Learner):
         return symmetric_pairs(self._mu, delta * self._sigma)
 
     def _update(self, thetas: np.ndarray, rewards: np.ndarray) -> dict[str, Any]:
-        delta = self._delta
-        assert delta is not None
-        rp, rm = rewards[0::2], rewards[1::2]
-        b = self.rollouts if self.top is None else self.top
-        if b < self.rollouts:
-            # stable sort: ties keep the sampling order, so the choice is reproducible
-            keep = np.argsort(-np.maximum(rp, rm), kind="stable")[:b]
-            rp, rm, delta = rp[keep], rm[keep], delta[keep]
-        scale = self.alpha / b
-        if self.scale_by_std:
-            sigma_r = float(np.std(np.concatenate((rp, rm))))
-            if sigma_r == 0:
-                return {"mu": self._mu.copy()}
-            scale /= sigma_r
-        return {"mu": self._mu + scale * ((rp - rm) @ delta)}
+        assert self._delta is not None  # set by _ask, which tell() requires
+        top = self.rollouts if self.top is None else self.top
+        mu = ars_update(self._mu, self._delta, rewards, self.alpha, top, self.scale_by_std)
+        return {"mu": mu}
 
 
 class RandomSampling(Learner):
