@@ -324,6 +324,17 @@ def test_batch_equals_serial_and_deterministic():
         np.testing.assert_array_equal(a.sensors, b.sensors)
 
 
+def test_pickle_roundtrip_gives_same_episode():
+    import pickle
+
+    task = tasks.get("hexapod-rescue", wall_height=0.1, horizon=60)
+    theta = np.random.default_rng(4).normal(0, 2, 156)
+    ep = task.evaluate(theta)
+    clone = pickle.loads(pickle.dumps(task))
+    assert clone.get_params() == task.get_params()
+    np.testing.assert_array_equal(clone.evaluate(theta).sensors, ep.sensors)
+
+
 def test_sensors_within_ranges(loco):
     task = type(loco)(horizon=100)
     ep = task.evaluate(np.random.default_rng(2).normal(0, 2, 32))

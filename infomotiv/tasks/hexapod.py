@@ -95,6 +95,17 @@ class _HexapodTask(Task):
         # R_ex bound: the fastest the torso can move for T control steps.
         self.reward_scale = float(self._v_max * self.horizon * self.control_dt)
 
+    def __getstate__(self) -> dict[str, Any]:
+        # the per-thread MjData cache cannot be pickled (process pools); it is
+        # rebuilt on demand
+        state = self.__dict__.copy()
+        del state["_local"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._local = threading.local()
+
     # -- controller interface ---------------------------------------------------
     def _controller(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         raise NotImplementedError

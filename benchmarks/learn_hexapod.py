@@ -1,0 +1,110 @@
+"""Reduced-scale PGPE learning curves on "hexapod-locomotion", gamma = 0 vs 1 %.
+
+The paper's set-up (section "Hexapod locomotion") at a smaller scale: PGPE with
+sigma_init 2, alpha 0.1, 2 rollouts per batch (4 episodes), reward
+R = R_ex + beta(gamma) R_PI with beta = gamma * task.reward_scale and R_PI the
+pairwise approximation over the 12 joint-angle sensors, n = 20 pairs, each
+PI_u on 10 x 10 bins of the joint angles scaled to [-1, 1] by the joint
+limits and normalised by its bound log2(10^2) (so R_PI <= 20).
+Reduced: T = ``--horizon`` control steps (default 300 = 30 s instead of 100 s),
+``--batches`` batches (default 60 instead of 250), ``--seeds`` runs per gamma.
+
+Writes a markdown table and a PNG of the mean curves (atomically). Run:
+``python benchmarks/learn_hexapod.py --out docs/hexapod_learning``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+
+import numpy as np
+
+from infomotiv import estimators, learners, tasks
+
+
+def run(gamma: float, seed: int, horizon: int, batches: int) -> dict:
+    task = tasks.get("hexapod-locomotion", horizon=horizon)
+    lo, hi = task.sensor_ranges[:12].T
+    est = estimators.get(
+        "pairwise", estimator="binned", pairs=20, seed=seed, bins=10, range=(-1.0, 1.0)
+    )
+    bound = math.log2(10**2)
+    beta = gamma * task.reward_scale
+    pgpe = learners.get(
+        "pgpe", n_params=task.n_params, sigma_init=2.0, alpha=0.1, rollouts=2, seed=seed
+    )
+    r_ex_curve, r_pi_curve = [], []
+    for _ in range(batches):
+        thetas = pgpe.ask()
+        eps = task.evaluate_batch(thetas)
+        r_ex = np.array([ep.r_ex for ep in eps])
+        # the IRF is recorded for gamma = 0 too (it then only is not rewarded)
+        r_pi = np.array(
+            [
+                est.predictive_information(2 * (ep.sensors[:, :12] - lo) / (hi - lo) - 1) / bound
+                for ep in eps
+            ]
+        )
+        pgpe.tell(r_ex + beta * r_pi)
+        r_ex_curve.append(r_ex.mean())
+        r_pi_curve.append(r_pi.mean())
+    return {"r_ex": np.array(r_ex_curve), "r_pi": np.array(r_pi_curve)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--horizon", type=int, default=300)
+    ap.add_argument("--batches", type=int, default=60)
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--gammas", type=float, nargs="+", default=[0.0, 0.01])
+    ap.add_argument("--out", default="docs/hexapod_learning")
+    args = ap.parse_args()
+    t0 = time.perf_counter()
+    curves = {
+        g: [run(g, s, args.horizon, args.batches) for s in range(args.seeds)] for g in args.gammas
+    }
+    wall = time.perf_counter() - t0
+    marks = sorted({0, args.batches // 4, args.batches // 2, args.batches - 1})
+    lines = [
+        f"hexapod-locomotion, T = {args.horizon}, {args.batches} batches x 4 episodes, "
+        f"{args.seeds} seeds per gamma, wall time {wall:.0f} s\n",
+        "| gamma | " + " | ".join(f"R_ex @ batch {b + 1}" for b in marks) + " | R_PI @ last |",
+        "|---|" + "---:|" * (len(marks) + 1),
+    ]
+    for g, runs in curves.items():
+        ex = np.array([r["r_ex"] for r in runs])
+        pi = np.array([r["r_pi"] for r in runs])
+        cells = [f"{ex[:, b].mean():.2f} +- {ex[:, b].std():.2f}" for b in marks]
+        lines.append(f"| {g:g} | " + " | ".join(cells) + f" | {pi[:, -1].mean():.2f} |")
+    table = "\n".join(lines) + "\n"
+    print(table)
+    tmp = args.out + ".md.tmp"
+    with open(tmp, "w") as f:
+        f.write(table)
+    os.replace(tmp, args.out + ".md")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.5))
+    for g, runs in curves.items():
+        for ax, key in zip(axes, ("r_ex", "r_pi"), strict=True):
+            arr = np.array([r[key] for r in runs])
+            x = np.arange(1, arr.shape[1] + 1)
+            ax.plot(x, arr.mean(0), label=f"gamma = {g:g}")
+            ax.fill_between(x, arr.mean(0) - arr.std(0), arr.mean(0) + arr.std(0), alpha=0.2)
+    axes[0].set(xlabel="batch", ylabel="R_ex (m)", title="extrinsic reward")
+    axes[1].set(xlabel="batch", ylabel="R_PI (normalised, sum of 20)", title="pairwise PI")
+    axes[0].legend()
+    fig.tight_layout()
+    tmp = args.out + ".tmp.png"
+    fig.savefig(tmp)
+    os.replace(tmp, args.out + ".png")
+
+
+if __name__ == "__main__":
+    main()
