@@ -281,16 +281,7 @@ class ExponentialCombiner(_GammaCombiner):
 registry: Registry[Combiner] = Registry("combiner", "infomotiv.combiners", base=Combiner)
 
 
-def get(name: str | type | Combiner, /, **params: Any) -> Combiner:
-    """A new combiner ``name`` made with ``params``."""
-    return registry.get(name, **params)
-
-
-def register(name: str, factory: Any, *, override: bool = False, **defaults: Any) -> None:
-    """Register a combiner factory (class, callable or ``"module:attr"``)."""
-    registry.register(name, factory, override=override, **defaults)
-
-
-def available() -> list[str]:
-    """Sorted names of all registered combiners."""
-    return registry.available()
+# The module-level verbs are the registry's own bound methods: one implementation.
+get = registry.get
+register = registry.register
+available = registry.available

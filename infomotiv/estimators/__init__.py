@@ -11,8 +11,6 @@ group ``infomotiv.estimators``; :func:`register` adds one at run time.
 
 from __future__ import annotations
 
-from typing import Any
-
 from ..registry import PluginLoadError, Registry, UnknownNameError
 from .base import Estimator
 
@@ -29,16 +27,7 @@ __all__ = [
 registry: Registry[Estimator] = Registry("estimator", "infomotiv.estimators", base=Estimator)
 
 
-def get(name: str | type | Estimator, /, **params: Any) -> Estimator:
-    """A new estimator ``name`` made with ``params`` (see :meth:`Registry.get`)."""
-    return registry.get(name, **params)
-
-
-def register(name: str, factory: Any, *, override: bool = False, **defaults: Any) -> None:
-    """Register an estimator factory (class, callable or ``"module:attr"``)."""
-    registry.register(name, factory, override=override, **defaults)
-
-
-def available() -> list[str]:
-    """Sorted names of all registered estimators."""
-    return registry.available()
+# The module-level verbs are the registry's own bound methods: one implementation.
+get = registry.get
+register = registry.register
+available = registry.available

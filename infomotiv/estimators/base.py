@@ -25,13 +25,13 @@ to support normalised values (see
 from __future__ import annotations
 
 import abc
-import inspect
 import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from .._params import ParamsMixin
 from .._validation import (
     check_choice,
     check_int,
@@ -84,7 +84,7 @@ class SignificanceResult:
         return iter((self.estimate, self.p_value, self.null))
 
 
-class Estimator(abc.ABC):
+class Estimator(ParamsMixin, abc.ABC):
     """Abstract base class of information estimators.
 
     Public methods
@@ -110,24 +110,6 @@ class Estimator(abc.ABC):
     #: True where the kernels return NaN for non-finite input instead of the
     #: base class scanning for it first (saves a pass over the data)
     _kernel_flags_not_finite: bool = False
-
-    # -- parameters (scikit-learn conventions) ---------------------------------
-    @classmethod
-    def _param_names(cls) -> list[str]:
-        sig = inspect.signature(cls.__init__)
-        return [
-            p.name
-            for p in sig.parameters.values()
-            if p.name != "self" and p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)
-        ]
-
-    def get_params(self) -> dict[str, Any]:
-        """The constructor parameters, as given (for logging and hashing runs)."""
-        return {name: getattr(self, name) for name in self._param_names()}
-
-    def __repr__(self) -> str:
-        args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
-        return f"{type(self).__name__}({args})"
 
     @property
     def unit(self) -> str:

@@ -8,8 +8,6 @@ Built-ins and plugins are declared in the entry-point group ``infomotiv.tasks``.
 
 from __future__ import annotations
 
-from typing import Any
-
 from ..registry import PluginLoadError, Registry, UnknownNameError
 from .base import Episode, Task
 
@@ -27,16 +25,7 @@ __all__ = [
 registry: Registry[Task] = Registry("task", "infomotiv.tasks", base=Task)
 
 
-def get(name: str | type | Task, /, **params: Any) -> Task:
-    """A new task ``name`` made with ``params``."""
-    return registry.get(name, **params)
-
-
-def register(name: str, factory: Any, *, override: bool = False, **defaults: Any) -> None:
-    """Register a task factory (class, callable or ``"module:attr"``)."""
-    registry.register(name, factory, override=override, **defaults)
-
-
-def available() -> list[str]:
-    """Sorted names of all registered tasks."""
-    return registry.available()
+# The module-level verbs are the registry's own bound methods: one implementation.
+get = registry.get
+register = registry.register
+available = registry.available

@@ -9,12 +9,14 @@ intrinsic reward is computed on.
 from __future__ import annotations
 
 import abc
-import inspect
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+
+from .._params import ParamsMixin
+from .._validation import check_vector
 
 __all__ = ["Episode", "Task"]
 
@@ -39,7 +41,7 @@ class Episode:
     info: dict[str, Any] = field(default_factory=dict)
 
 
-class Task(abc.ABC):
+class Task(ParamsMixin, abc.ABC):
     """Abstract base class of tasks.
 
     Subclasses set, in ``__init__`` (keyword parameters only, validated once):
@@ -69,36 +71,9 @@ class Task(abc.ABC):
     def intrinsic_columns(self) -> tuple[int, ...]:
         return tuple(range(len(self.sensor_names)))
 
-    @classmethod
-    def _param_names(cls) -> list[str]:
-        sig = inspect.signature(cls.__init__)
-        return [
-            p.name
-            for p in sig.parameters.values()
-            if p.name != "self" and p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)
-        ]
-
-    def get_params(self) -> dict[str, Any]:
-        """The constructor parameters, as given."""
-        return {name: getattr(self, name) for name in self._param_names()}
-
-    def __repr__(self) -> str:
-        args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
-        return f"{type(self).__name__}({args})"
-
     def check_theta(self, theta: Any, name: str = "theta") -> np.ndarray:
-        """``theta`` as a float64 vector of length ``n_params``; clear errors."""
-        arr = np.asarray(theta)
-        if arr.dtype.kind not in "biuf":
-            raise TypeError(f"{name} must hold real numbers, got dtype {arr.dtype}")
-        if arr.shape != (self.n_params,):
-            raise ValueError(
-                f"{name} must have shape ({self.n_params},) for {self!r}, got {arr.shape}"
-            )
-        arr = np.ascontiguousarray(arr, dtype=np.float64)
-        if not np.isfinite(arr).all():
-            raise ValueError(f"{name} contains NaN or infinite values")
-        return arr
+        """``theta`` as a finite float64 vector of length ``n_params``; clear errors."""
+        return check_vector(theta, name, self.n_params, what=f" for {self!r}")
 
     def check_thetas(self, thetas: Any) -> np.ndarray:
         """``thetas`` as a float64 (population, n_params) array."""
