@@ -1,0 +1,165 @@
+"""KSG mutual information: infomotiv's "ksg" side by side with published implementations.
+
+Bivariate Gaussian with correlation rho = 0.9 per coordinate pair, k = 4, KSG
+algorithm 1 (max-norm), single thread everywhere:
+
+* 1-D x 1-D at N = 10^3, 10^4, 10^5; 2-D x 2-D (x_c, y_c correlated pairwise)
+  at N = 10^4, 10^5;
+* peers: scikit-learn ``mutual_info_regression`` (1-D only), infomeasure
+  ``mutual_information(approach="ksg")`` and NPEET's ``mi`` (the ``npeet-plus``
+  fork on PyPI, the same code as github.com/gregversteeg/NPEET);
+* every repeat runs all implementations back to back, the best of the repeats
+  is reported, so a busy machine slows all of them alike;
+* infomotiv's estimate is checked against a brute-force O(N^2) evaluation of
+  the same formula for N <= 10^4.
+
+Run ``python benchmarks/bench_ksg.py [--out table.md]``; estimates are in nats.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import tempfile
+import time
+
+import numpy as np
+from scipy.special import digamma
+
+from infomotiv import estimators
+
+RHO = 0.9
+K = 4
+
+
+def data(n: int, d: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    x = rng.normal(size=(n, d))
+    y = RHO * x + math.sqrt(1 - RHO * RHO) * rng.normal(size=(n, d))
+    return x, y
+
+
+def brute_ksg1(x: np.ndarray, y: np.ndarray, k: int, chunk: int = 400) -> float:
+    """KSG algorithm 1 by exhaustive distances, in row chunks (O(N^2) time)."""
+    n = len(x)
+    z = np.hstack((x, y))
+    total = 0.0
+    for a in range(0, n, chunk):
+        b = min(n, a + chunk)
+        dz = np.abs(z[a:b, None, :] - z[None, :, :]).max(-1)
+        dx = np.abs(x[a:b, None, :] - x[None, :, :]).max(-1)
+        dy = np.abs(y[a:b, None, :] - y[None, :, :]).max(-1)
+        rows = np.arange(b - a)
+        dz[rows, rows + a] = np.inf  # exclude the point itself
+        eps = np.partition(dz, k - 1, axis=1)[:, k - 1]
+        nx = (dx < eps[:, None]).sum(1) - 1
+        ny = (dy < eps[:, None]).sum(1) - 1
+        total += (digamma(nx + 1) + digamma(ny + 1)).sum()
+    return float(digamma(k) + digamma(n) - total / n)
+
+
+def peers(d: int) -> dict:
+    out = {}
+    est = estimators.get("ksg", k=K, base="e")
+    out["infomotiv ksg"] = lambda x, y: est.mutual_information(x, y)
+    if d == 1:
+        from sklearn.feature_selection import mutual_info_regression
+
+        out["scikit-learn"] = lambda x, y: float(
+            mutual_info_regression(x, y[:, 0], n_neighbors=K, random_state=0)[0]
+        )
+    try:
+        import infomeasure as im
+
+        out["infomeasure"] = lambda x, y: float(
+            im.mutual_information(x, y, approach="ksg", k=K, base="e")
+        )
+    except ImportError:  # pragma: no cover - optional peer
+        print("infomeasure not installed: pip install infomeasure", file=sys.stderr)
+    try:
+        from npeet_plus import mi as npeet_mi
+
+        out["NPEET"] = lambda x, y: float(npeet_mi(x, y, k=K, base=math.e))
+    except ImportError:  # pragma: no cover - optional peer
+        print("NPEET not installed: pip install npeet-plus", file=sys.stderr)
+    return out
+
+
+def run(cases, repeats: int) -> list[dict]:
+    rows = []
+    for d, n in cases:
+        x, y = data(n, d)
+        impls = peers(d)
+        for f in impls.values():  # warm-up: numba compilation, imports
+            f(x[:200], y[:200])
+        best = {name: math.inf for name in impls}
+        value = {}
+        reps = repeats if n <= 10**4 else max(1, repeats // 2)
+        for _ in range(reps):
+            for name, f in impls.items():
+                t = time.perf_counter()
+                value[name] = f(x, y)
+                best[name] = min(best[name], time.perf_counter() - t)
+        exact = -0.5 * d * math.log(1 - RHO * RHO)
+        brute = brute_ksg1(x, y, K) if n <= 10**4 else None
+        rows.append({"d": d, "n": n, "best": best, "value": value, "exact": exact, "brute": brute})
+        print(f"done d={d} n={n}", file=sys.stderr)
+    return rows
+
+
+def table(rows: list[dict]) -> str:
+    names = []
+    for r in rows:
+        for name in r["best"]:
+            if name not in names:
+                names.append(name)
+    peer_names = [n for n in names if n != "infomotiv ksg"]
+    head = ["x, y dims", "N", "closed form", "infomotiv ksg", "= brute force"]
+    for p in peer_names:
+        head += [p, f"{p} / ours"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        ours = r["best"]["infomotiv ksg"]
+        v = r["value"]["infomotiv ksg"]
+        brute = r["brute"]
+        check = "n/a (too big)" if brute is None else f"{abs(v - brute):.1e} off"
+        cells = [
+            f"{r['d']} x {r['d']}",
+            f"{r['n']:.0e}".replace("e+0", "e"),
+            f"{r['exact']:.4f}",
+            f"{ours * 1e3:.1f} ms ({v:.4f})",
+            check,
+        ]
+        for p in peer_names:
+            if p in r["best"]:
+                t = r["best"][p]
+                cells += [f"{t * 1e3:.1f} ms ({r['value'][p]:.4f})", f"{t / ours:.1f}x"]
+            else:
+                cells += ["cannot (1-D y only)", "-"]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--out", help="also write the markdown table here (atomically)")
+    ap.add_argument("--quick", action="store_true", help="N <= 10^4 only")
+    args = ap.parse_args()
+    cases = [(1, 10**3), (1, 10**4), (1, 10**5), (2, 10**4), (2, 10**5)]
+    if args.quick:
+        cases = [c for c in cases if c[1] <= 10**4]
+    text = table(run(cases, args.repeats))
+    print(text)
+    if args.out:
+        folder = os.path.dirname(os.path.abspath(args.out))
+        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text + "\n")
+        os.replace(tmp, args.out)
+
+
+if __name__ == "__main__":
+    main()
