@@ -311,16 +311,31 @@ def _count_one(TP, x, c0, r, strict, node_lo, node_hi, bmin, bmax, n_internal, s
     return count
 
 
+@njit(cache=True)
+def _scratch(k, depth):
+    """Work arrays of one k-NN search: heap distances, heap positions, stack."""
+    return (
+        np.empty(k),
+        np.empty(k, np.int64),
+        np.empty(2 * depth + 4, np.int64),
+        np.empty(2 * depth + 4),
+    )
+
+
+@njit(cache=True)
+def _duplicates(tree, q, sn):
+    """Number of exact copies of tree point q, itself excluded."""
+    TP, oid, node_lo, node_hi, bmin, bmax, n_internal, L = tree
+    return _count_one(TP, TP[q], 0, 0.0, False, node_lo, node_hi, bmin, bmax, n_internal, sn) - 1
+
+
 # -- joint-space k-NN for KSG ----------------------------------------------------
 @njit(cache=True)
 def _joint_range(tree, k, dx, start, stop, eps, epsx, epsy, dups):
     """k-NN radii of tree points start..stop-1 of the joint tree (see joint_knn)."""
     TP, oid, node_lo, node_hi, bmin, bmax, n_internal, L = tree
     D = TP.shape[1]
-    hd = np.empty(k)
-    hp = np.empty(k, np.int64)
-    sn = np.empty(2 * L + 4, np.int64)
-    sd = np.empty(2 * L + 4)
+    hd, hp, sn, sd = _scratch(k, L)
     for q in range(start, stop):
         _knn_one(TP, q, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd)
         i = oid[q]
@@ -342,10 +357,7 @@ def _joint_range(tree, k, dx, start, stop, eps, epsx, epsy, dups):
         epsy[i] = ey
         if e == 0.0:
             # an atom: count its exact duplicates (itself excluded)
-            dups[i] = (
-                _count_one(TP, TP[q], 0, 0.0, False, node_lo, node_hi, bmin, bmax, n_internal, sn)
-                - 1
-            )
+            dups[i] = _duplicates(tree, q, sn)
         else:
             dups[i] = 0
 
@@ -605,10 +617,7 @@ def ksg_sum(algorithm, k, eps, dups, nx, ny):
 def _kl_range(tree, k, start, stop, logr, kk):
     TP, oid, node_lo, node_hi, bmin, bmax, n_internal, L = tree
     n = TP.shape[0]
-    hd = np.empty(k)
-    hp = np.empty(k, np.int64)
-    sn = np.empty(2 * L + 4, np.int64)
-    sd = np.empty(2 * L + 4)
+    hd, hp, sn, sd = _scratch(k, L)
     for q in range(start, stop):
         _knn_one(TP, q, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd)
         i = oid[q]
@@ -617,8 +626,7 @@ def _kl_range(tree, k, start, stop, logr, kk):
         if e == 0.0:
             # k or more exact duplicates: raise the order to the first distinct
             # neighbour, k_i = m + 1 for m duplicates (-1 flags "none exists")
-            m = _count_one(TP, TP[q], 0, 0.0, False, node_lo, node_hi, bmin, bmax, n_internal, sn)
-            m -= 1
+            m = _duplicates(tree, q, sn)
             if m >= n - 1:
                 logr[i] = 0.0
                 kk[i] = -1
