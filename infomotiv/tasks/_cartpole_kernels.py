@@ -49,6 +49,11 @@ M_POLE = 0.1  # kg
 L_HALF = 0.5  # half pole length, m
 M_TOTAL = M_CART + M_POLE
 MPL = M_POLE * L_HALF
+# reciprocals: a multiplication has a third of a division's latency
+_INV_M = 1.0 / M_TOTAL
+_INV_MPL = 1.0 / MPL
+_MPL_INV_M = MPL / M_TOTAL
+_MP_INV_M = M_POLE / M_TOTAL
 FORCE_MAX = 10.0  # N, force = FORCE_MAX * output neuron
 
 # -- math constants -------------------------------------------------------------
@@ -75,6 +80,7 @@ _C6 = -1.13596475577881948265e-11
 _LN2_HI = 6.93147180369123816490e-01  # fdlibm e_exp.c
 _LN2_LO = 1.90821492927058770002e-10
 _INV_LN2 = 1.44269504088896338700e00
+_INV_TWO_PI = 1.0 / (2.0 * math.pi)
 # tanh(x) rounds to 1.0 for x > 19.07; clamping there keeps exp finite
 _TANH_CLAMP = 20.0
 
@@ -136,20 +142,19 @@ def expm(y):
     """exp(y) for 0 <= y <= 40: reduction by ln 2, Taylor degree 13, exact 2^k."""
     k = np.floor(y * _INV_LN2 + 0.5)
     r = (y - k * _LN2_HI) - k * _LN2_LO  # |r| <= 0.347
-    p = 1.0 / 6227020800.0
-    p = p * r + 1.0 / 479001600.0
-    p = p * r + 1.0 / 39916800.0
-    p = p * r + 1.0 / 3628800.0
-    p = p * r + 1.0 / 362880.0
-    p = p * r + 1.0 / 40320.0
-    p = p * r + 1.0 / 5040.0
-    p = p * r + 1.0 / 720.0
-    p = p * r + 1.0 / 120.0
-    p = p * r + 1.0 / 24.0
-    p = p * r + 1.0 / 6.0
-    p = p * r + 0.5
-    p = p * r + 1.0
-    p = p * r + 1.0
+    # Taylor coefficients 1/k!, k = 0..13, summed in Estrin's scheme: a shorter
+    # dependency chain than Horner's (latency, not throughput, bounds an episode)
+    r2 = r * r
+    r4 = r2 * r2
+    r8 = r4 * r4
+    q0 = 1.0 + r
+    q1 = 0.5 + r * (1.0 / 6.0)
+    q2 = 1.0 / 24.0 + r * (1.0 / 120.0)
+    q3 = 1.0 / 720.0 + r * (1.0 / 5040.0)
+    q4 = 1.0 / 40320.0 + r * (1.0 / 362880.0)
+    q5 = 1.0 / 3628800.0 + r * (1.0 / 39916800.0)
+    q6 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0)
+    p = (q0 + r2 * q1) + r4 * (q2 + r2 * q3) + r8 * ((q4 + r2 * q5) + r4 * q6)
     return p * _bits_to_float((np.int64(k) + 1023) << 52)
 
 
@@ -164,18 +169,16 @@ def tanh(x):
 @njit(cache=True, inline="always", error_model="numpy")
 def wrap(th):
     """theta wrapped to (-pi, pi]."""
-    return th - TWO_PI * np.ceil((th - PI) / TWO_PI)
+    return th - TWO_PI * np.ceil((th - PI) * _INV_TWO_PI)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def derivs(xd, s, c, thd, f, mu_c, mu_p):
     """(x_acc, th_acc) of Barto et al. (1983) for sin/cos of theta ``s``, ``c``."""
     sg = 1.0 if xd > 0.0 else (-1.0 if xd < 0.0 else 0.0)
-    temp = (f + MPL * thd * thd * s - mu_c * sg) / M_TOTAL
-    th_acc = (G * s - c * temp - mu_p * thd / MPL) / (
-        L_HALF * (4.0 / 3.0 - M_POLE * c * c / M_TOTAL)
-    )
-    x_acc = temp - MPL * th_acc * c / M_TOTAL
+    temp = (f + MPL * thd * thd * s - mu_c * sg) * _INV_M
+    th_acc = (G * s - c * temp - mu_p * thd * _INV_MPL) / (L_HALF * (4.0 / 3.0 - _MP_INV_M * c * c))
+    x_acc = temp - _MPL_INV_M * th_acc * c
     return x_acc, th_acc
 
 
