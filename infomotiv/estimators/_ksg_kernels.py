@@ -210,11 +210,14 @@ def _box_maxdist(bmin, bmax, m, x, c0, D):
 
 
 @njit(cache=True)
-def _knn_one(TP, q, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd):
-    """The k nearest neighbours of tree point q (itself excluded).
+def _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd):
+    """The k nearest neighbours of tree point q (itself excluded) in leaf ``leaf``.
 
     Fills hd (distances) and hp (tree positions) in increasing order of
-    (distance, original index): that order is the tie convention.
+    (distance, original index): that order is the tie convention. The search
+    starts in q's own leaf, then visits the siblings along its path to the
+    root, nearest first: the same nodes as a root-down nearest-first search
+    without computing the boxes of q's own path.
     """
     D = TP.shape[1]
     x = TP[q]
@@ -222,9 +225,22 @@ def _knn_one(TP, q, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn
         hd[m] = np.inf
         hp[m] = -1
     km = k - 1
-    sn[0] = 0
-    sd[0] = 0.0
-    sp = 1
+    node = leaf
+    lvl = 0
+    while node > 0:
+        lvl += 1
+        node = (node - 1) >> 1
+    sp = lvl
+    node = leaf
+    while node > 0:
+        sib = node + 1 if node & 1 else node - 1
+        sp -= 1
+        sn[sp] = sib
+        sd[sp] = _box_mindist(bmin, bmax, sib, x, 0, D)
+        node = (node - 1) >> 1
+    sn[lvl] = leaf
+    sd[lvl] = 0.0
+    sp = lvl + 1
     while sp > 0:
         sp -= 1
         node = sn[sp]
@@ -317,9 +333,23 @@ def _scratch(k, depth):
     return (
         np.empty(k),
         np.empty(k, np.int64),
-        np.empty(2 * depth + 4, np.int64),
-        np.empty(2 * depth + 4),
+        np.empty(3 * depth + 4, np.int64),
+        np.empty(3 * depth + 4),
     )
+
+
+@njit(cache=True)
+def _leaf_of(node_lo, n_internal, q):
+    """The leaf holding tree position q (leaves cover 0..n in order)."""
+    lo = n_internal
+    hi = 2 * n_internal  # the last leaf
+    while lo < hi:
+        mid = (lo + hi + 1) >> 1
+        if node_lo[mid] <= q:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
 
 
 @njit(cache=True)
@@ -336,8 +366,11 @@ def _joint_range(tree, k, dx, start, stop, eps, epsx, epsy, dups):
     TP, oid, node_lo, node_hi, bmin, bmax, n_internal, L = tree
     D = TP.shape[1]
     hd, hp, sn, sd = _scratch(k, L)
+    leaf = _leaf_of(node_lo, n_internal, start)
     for q in range(start, stop):
-        _knn_one(TP, q, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd)
+        while q >= node_hi[leaf]:
+            leaf += 1
+        _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd)
         i = oid[q]
         e = hd[k - 1]
         eps[i] = e
@@ -618,8 +651,11 @@ def _kl_range(tree, k, start, stop, logr, kk):
     TP, oid, node_lo, node_hi, bmin, bmax, n_internal, L = tree
     n = TP.shape[0]
     hd, hp, sn, sd = _scratch(k, L)
+    leaf = _leaf_of(node_lo, n_internal, start)
     for q in range(start, stop):
-        _knn_one(TP, q, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd)
+        while q >= node_hi[leaf]:
+            leaf += 1
+        _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd)
         i = oid[q]
         e = hd[k - 1]
         kq = k
@@ -634,7 +670,9 @@ def _kl_range(tree, k, start, stop, logr, kk):
             kq = m + 1
             hd2 = np.empty(kq)
             hp2 = np.empty(kq, np.int64)
-            _knn_one(TP, q, kq, oid, node_lo, node_hi, bmin, bmax, n_internal, hd2, hp2, sn, sd)
+            _knn_one(
+                TP, q, leaf, kq, oid, node_lo, node_hi, bmin, bmax, n_internal, hd2, hp2, sn, sd
+            )
             e = hd2[kq - 1]
         logr[i] = np.log(2.0 * e)
         kk[i] = kq
