@@ -304,3 +304,13 @@ def test_too_few_samples_for_k():
         est.mutual_information(np.arange(4.0), np.arange(4.0))
     with pytest.raises(ValueError, match="k=4"):
         est.entropy(np.arange(3.0))
+
+
+@pytest.mark.parametrize("k", [1, 4])
+def test_smallest_sample_for_k(k):
+    rng = np.random.default_rng(k)
+    X, Y = rng.normal(size=(2, k + 1, 2))
+    for algorithm in (1, 2):
+        got = KSGEstimator(k=k, algorithm=algorithm, base="e").mutual_information(X, Y)
+        assert got == pytest.approx(brute_ksg(X, Y, k, algorithm), abs=1e-10)
+    assert KSGEstimator(k=k, base="e").entropy(X) == pytest.approx(brute_kl(X, k), abs=1e-10)
