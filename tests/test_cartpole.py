@@ -48,15 +48,31 @@ def ref_wrap(a):
     return math.pi if w == -math.pi else w
 
 
-def ref_episode_b(theta, T, angle_input="wrapped"):
-    """Controller B and the reward, written from the issue's text."""
+def ref_network(theta, controller, n):
+    """The documented flat layouts, unpacked into dense matrices (H = 4, or 1 for A)."""
+    H = 1 if controller == "A" else 4
+    sizes = [("W", H * n), ("bh", H), ("who", H), ("wio", n), ("bo", 1)]
+    sizes += {"A": [("R", 1), ("woo", 1)], "B": [], "C": [("Rd", 4)], "D": [("R", 16)]}[controller]
+    parts, i = {}, 0
+    for name, k in sizes:
+        parts[name] = theta[i : i + k]
+        i += k
+    assert i == theta.size
+    R = np.zeros((H, H))
+    if "R" in parts:
+        R = parts["R"].reshape(H, H)
+    if "Rd" in parts:
+        R = np.diag(parts["Rd"])
+    woo = parts["woo"][0] if "woo" in parts else 0.0
+    return parts["W"].reshape(H, n), parts["bh"], parts["who"], parts["wio"], parts["bo"][0], R, woo
+
+
+def ref_episode(theta, T, angle_input="wrapped", controller="B"):
+    """Controllers and the reward, written from the issue's text."""
     n = 5 if angle_input == "sincos" else 4
-    W = theta[: 4 * n].reshape(4, n)
-    bh = theta[4 * n : 4 * n + 4]
-    who = theta[4 * n + 4 : 4 * n + 8]
-    wio = theta[4 * n + 8 : 4 * n + 8 + n]
-    bo = theta[4 * n + 8 + n]
+    W, bh, who, wio, bo, R, woo = ref_network(theta, controller, n)
     s = np.array([0.0, 0.0, math.pi, 0.0])
+    h, o = np.zeros(len(bh)), 0.0
     r, angles = 0.0, []
     for _ in range(T):
         x, xd, th, thd = s
@@ -66,9 +82,9 @@ def ref_episode_b(theta, T, angle_input="wrapped"):
             u = s.copy()
         else:
             u = np.array([x, xd, math.sin(th), math.cos(th), thd])
-        h = np.tanh(W @ u + bh)
-        f = 10.0 * math.tanh(who @ h + wio @ u + bo)
-        s = ref_step(s, f)
+        h = np.tanh(W @ u + R @ h + bh)
+        o = math.tanh(who @ h + wio @ u + woo * o + bo)
+        s = ref_step(s, 10.0 * o)
         w = ref_wrap(s[2])
         angles.append(w)
         if abs(w) < math.radians(5):
@@ -162,17 +178,38 @@ def test_inelastic_stop_keeps_pole_angular_momentum():
     assert np.abs(states[:, 0]).max() <= 2.4
 
 
-@pytest.mark.parametrize("angle_input", ["wrapped", "unwrapped", "sincos"])
-def test_episode_matches_reference_controller_b(angle_input):
-    task = CartPoleSwingUp(horizon=400, angle_input=angle_input)
+@pytest.mark.parametrize(
+    ("controller", "angle_input"),
+    [("B", "wrapped"), ("B", "unwrapped"), ("B", "sincos"), ("A", "wrapped"),
+     ("C", "unwrapped"), ("D", "sincos")],
+)  # fmt: skip
+def test_episode_matches_reference_controllers(controller, angle_input):
+    task = CartPoleSwingUp(controller=controller, horizon=400, angle_input=angle_input)
     rng = np.random.default_rng(11)
-    for _ in range(3):
+    rewarded = 0
+    for _ in range(8):
         theta = rng.normal(0, 2, task.n_params)
         ep = task.evaluate(theta)
-        r, angles = ref_episode_b(theta, 400, angle_input)
+        r, angles = ref_episode(theta, 400, angle_input, controller)
         assert ep.sensors.shape == (400, 1)
-        np.testing.assert_allclose(ep.sensors[:, 0], angles, rtol=0, atol=1e-8)
-        assert ep.r_ex == pytest.approx(r, abs=1e-6)
+        # Some closed loops are chaotic: rounding differences grow until the
+        # trajectories part. Compare where the reference agrees with itself
+        # under a 1e-14 relative perturbation (all 400 steps for most policies).
+        _, wobble = ref_episode(theta * (1 + 1e-14), 400, angle_input, controller)
+        sensitive = np.abs(wobble - angles) > 1e-10
+        upto = int(np.argmax(sensitive)) if sensitive.any() else 400
+        assert upto >= 100
+        np.testing.assert_allclose(ep.sensors[:upto, 0], angles[:upto], rtol=0, atol=1e-8)
+        if upto == 400:
+            assert ep.r_ex == pytest.approx(r, abs=1e-6)
+            rewarded += r != 0.0
+    assert rewarded >= 1  # the reward path is exercised, not only zeros
+    # the hand-written reference must see the recurrent terms: zeroing them changes things
+    if controller in ("A", "C", "D"):
+        theta = rng.normal(0, 2, task.n_params)
+        cut = theta.copy()
+        cut[sum(math.prod(sh) for name, sh in task.param_layout[:5]) :] = 0.0
+        assert not np.array_equal(task.evaluate(theta).sensors, task.evaluate(cut).sensors)
 
 
 def test_reward_zero_while_hanging():

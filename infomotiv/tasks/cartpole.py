@@ -26,7 +26,10 @@ With the inelastic stop |x| <= 2.4, so R_ex(t) >= -0.4.
 Sensors (what the intrinsic reward sees): the pole angle after each step,
 **wrapped to (-pi, pi]**, shape (T, 1), ``sensor_ranges`` = [[-pi, pi]] (the
 paper bins "the pole angles"; a wrapped angle is what a fixed binning range
-can hold for a pole that may turn over).
+can hold for a pole that may turn over). The hanging pole sits at the wrap
+point: small oscillations about theta = pi alternate between the first and
+the last bin of a [-pi, pi] binning, so a pole wobbling while hanging has a
+binned entropy of up to 1 bit. ``angle_input`` does not change the sensors.
 
 Controllers (paper, Fig. "Controller architectures"): input neurons are
 identity buffers of (x, x_dot, angle, theta_dot), hidden and output neurons
