@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 import warnings
 
 import numpy as np
@@ -314,3 +315,24 @@ def test_smallest_sample_for_k(k):
         got = KSGEstimator(k=k, algorithm=algorithm, base="e").mutual_information(X, Y)
         assert got == pytest.approx(brute_ksg(X, Y, k, algorithm), abs=1e-10)
     assert KSGEstimator(k=k, base="e").entropy(X) == pytest.approx(brute_kl(X, k), abs=1e-10)
+
+
+def test_many_duplicates_stay_fast():
+    # exact copies are skipped as a block: a search over all of them would be
+    # O(N^2), minutes at this N
+    x = np.random.default_rng(0).integers(0, 2, size=(100_000, 2)).astype(float)
+    est = KSGEstimator(base="e")
+    t = time.perf_counter()
+    h = _quiet(est.entropy, x)
+    mi = _quiet(est.mutual_information, x[:, 0], x[:, 1])
+    assert time.perf_counter() - t < 10.0
+    assert h == pytest.approx(_kl_of_unit_lattice_atoms(x), abs=1e-9)
+    assert abs(mi) < 1e-3
+
+
+def _kl_of_unit_lattice_atoms(x: np.ndarray) -> float:
+    """KL with raised orders on 4 equally spaced atoms: every r_i = 1."""
+    n, d = x.shape
+    _, inverse, counts = np.unique(x, axis=0, return_inverse=True, return_counts=True)
+    ks = counts[inverse.ravel()]
+    return float(digamma(n) - digamma(ks).mean() + d * np.log(2.0))

@@ -214,7 +214,8 @@ def _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, 
     """The k nearest neighbours of tree point q (itself excluded) in leaf ``leaf``.
 
     Fills hd (distances) and hp (tree positions) in increasing order of
-    (distance, original index): that order is the tie convention. The search
+    (distance, original index): that order is the tie convention (when the
+    k-th distance is 0 the k neighbours are some k exact copies). The search
     starts in q's own leaf, then visits the siblings along its path to the
     root, nearest first: the same nodes as a root-down nearest-first search
     without computing the boxes of q's own path.
@@ -244,8 +245,11 @@ def _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, 
     while sp > 0:
         sp -= 1
         node = sn[sp]
-        # ties at the k-th distance are explored so index order can decide
-        if sd[sp] > hd[km]:
+        worst = hd[km]
+        # Ties at the k-th distance are explored so index order can decide,
+        # except at distance 0: then the k neighbours are exact copies whose
+        # identity no caller uses, and exploring every copy would cost O(N).
+        if sd[sp] > worst or worst == 0.0:
             continue
         if node >= n_internal:
             for p in range(node_lo[node], node_hi[node]):
@@ -257,7 +261,7 @@ def _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, 
                     t = abs(TP[p, c] - x[c])
                     if t > d:
                         d = t
-                if d > worst:
+                if d > worst or worst == 0.0:
                     continue
                 op = oid[p]
                 if d == worst and (hp[km] >= 0 and op > oid[hp[km]]):
@@ -290,6 +294,49 @@ def _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, 
                 sn[sp + 1] = b
                 sd[sp + 1] = db
             sp += 2
+
+
+@njit(cache=True)
+def _nearest_distinct(TP, x, node_lo, node_hi, bmin, bmax, n_internal, sn, sd):
+    """Smallest positive max-norm distance from x to a tree point (inf if every
+    point equals x). Boxes that hold only copies of x are skipped whole, so
+    many duplicates cost nothing."""
+    D = TP.shape[1]
+    best = np.inf
+    sn[0] = 0
+    sd[0] = 0.0
+    sp = 1
+    while sp > 0:
+        sp -= 1
+        node = sn[sp]
+        if sd[sp] >= best or _box_maxdist(bmin, bmax, node, x, 0, D) == 0.0:
+            continue
+        if node >= n_internal:
+            for p in range(node_lo[node], node_hi[node]):
+                d = 0.0
+                for c in range(D):
+                    t = abs(TP[p, c] - x[c])
+                    if t > d:
+                        d = t
+                if 0.0 < d < best:
+                    best = d
+        else:
+            a = 2 * node + 1
+            b = a + 1
+            da = _box_mindist(bmin, bmax, a, x, 0, D)
+            db = _box_mindist(bmin, bmax, b, x, 0, D)
+            if da <= db:
+                sn[sp] = b
+                sd[sp] = db
+                sn[sp + 1] = a
+                sd[sp + 1] = da
+            else:
+                sn[sp] = a
+                sd[sp] = da
+                sn[sp + 1] = b
+                sd[sp + 1] = db
+            sp += 2
+    return best
 
 
 @njit(cache=True)
@@ -668,12 +715,8 @@ def _kl_range(tree, k, start, stop, logr, kk):
                 kk[i] = -1
                 continue
             kq = m + 1
-            hd2 = np.empty(kq)
-            hp2 = np.empty(kq, np.int64)
-            _knn_one(
-                TP, q, leaf, kq, oid, node_lo, node_hi, bmin, bmax, n_internal, hd2, hp2, sn, sd
-            )
-            e = hd2[kq - 1]
+            # the (m + 1)-th neighbour is the nearest one that is not a copy
+            e = _nearest_distinct(TP, TP[q], node_lo, node_hi, bmin, bmax, n_internal, sn, sd)
         logr[i] = np.log(2.0 * e)
         kk[i] = kq
 
