@@ -75,13 +75,15 @@ class KSGEstimator(Estimator):
     -----
     *Neighbour search.* A balanced k-d tree with bounding boxes, O(N log N)
     in practice; one-dimensional marginals are counted by galloping search in
-    sorted values. Distances are max_c |a_c - b_c| in floating point, so the
+    sorted values, two-dimensional ones by galloping rank bounds and one
+    Fenwick-tree sweep, wider ones on a k-d tree. Distances are max_c |a_c - b_c| in floating point, so the
     result equals a brute-force O(N^2) evaluation of the same formulas.
 
     *Ties.* The k nearest neighbours of z_i are the first k points j != i in
     the order (distance, row index): among points tied at the k-th distance
     the lower row index wins. Algorithm 1 and the entropy depend only on the
-    k-th distance, so on no tie-break; algorithm 2's eps_x, eps_y may.
+    k-th distance, so on no tie-break; algorithm 2's eps_x, eps_y may. (At a
+    zero k-th distance the neighbours are copies and every choice is the same.)
 
     *Duplicates* (with ``noise=0``). A point with k or more exact copies has a
     zero k-th distance, where KSG counts nothing and log(r) = -inf. Such a
@@ -98,6 +100,11 @@ class KSGEstimator(Estimator):
       k_i = m + 1 for m copies, and psi(k_i) replaces psi(k) in its term.
       When all samples are identical no finite differential entropy exists
       and a ``ValueError`` is raised.
+
+    Ties that make no atom (a saturated sensor, a coarse lattice) are counted
+    exactly as above but bias KSG, which assumes continuous data: use
+    ``noise > 0`` there. Copies cost no search time (blocks of them are
+    skipped whole).
     """
 
     name = "ksg"
