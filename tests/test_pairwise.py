@@ -90,7 +90,7 @@ def test_binned_pairs_match_hand_counted_plugin():
     seed=st.integers(0, 2**32 - 1),
     d=st.integers(2, 7),
     T=st.integers(10, 400),
-    bins=st.sampled_from([2, 5, 16, 40]),
+    bins=st.sampled_from([2, 5, 10, 16, 40]),
     ranged=st.booleans(),
     lag=st.integers(1, 3),
 )

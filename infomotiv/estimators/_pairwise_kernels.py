@@ -78,15 +78,24 @@ def pairwise_mi(X, Y, pairs, xlo, xhi, bx, ylo, yhi, by):
 def pairwise_pi(S, pairs, lo, hi, b, lag):
     """sum over pairs of the plug-in I((S_k, S_l)(t) ; (S_k, S_l)(t + lag)), in nats.
 
-    Mirrors ``pi_kernel`` on the two columns: a dense table of code pairs when
-    it is small, the sort-based count otherwise.
+    Each pair's value is that of ``pi_kernel`` on the two columns: a dense
+    K x K table of code pairs, or the sort-based count. Both sum the same
+    n log n terms in code order, so they agree to the last bit, and the table
+    is used up to a larger size than ``pi_kernel`` uses it, while zeroing and
+    scanning its K^2 cells (~2 ns each) is cheaper than the three sorts of n
+    codes a pair otherwise costs (~4 n log2 n).
     """
     T = S.shape[0]
     n = T - lag
     C = column_codes(S, lo, hi, b)
     bb = np.int64(b)
     K = bb * bb
-    dense = K <= _CODE_LIMIT // K and K * K <= dense_limit(n)
+    lg = 0
+    m = n
+    while m > 0:
+        m >>= 1
+        lg += 1
+    dense = K <= _CODE_LIMIT // K and K * K <= max(dense_limit(n), 4 * n * lg)
     joint = np.zeros(K * K if dense else 1, np.int64)
     s = 0.0
     for u in range(pairs.shape[0]):
