@@ -24,12 +24,17 @@ def _cheb(A: np.ndarray) -> np.ndarray:
 def brute_ksg(X: np.ndarray, Y: np.ndarray, k: int, algorithm: int) -> float:
     """KSG algorithm 1 / 2 in nats, neighbours ordered by (distance, index),
     atoms (zero k-th distance) by Gao et al.'s rule, as documented."""
+    return float(np.mean(brute_ksg_terms(X, Y, k, algorithm)))
+
+
+def brute_ksg_terms(X: np.ndarray, Y: np.ndarray, k: int, algorithm: int) -> np.ndarray:
+    """The per-point terms psi(N) + ... of brute_ksg."""
     X = X.reshape(len(X), -1)
     Y = Y.reshape(len(Y), -1)
     n = len(X)
     dz, dx, dy = _cheb(np.hstack((X, Y))), _cheb(X), _cheb(Y)
     idx = np.arange(n)
-    total = 0.0
+    terms = np.empty(n)
     for i in range(n):
         other = idx != i
         order = np.lexsort((idx, dz[i]))
@@ -39,31 +44,35 @@ def brute_ksg(X: np.ndarray, Y: np.ndarray, k: int, algorithm: int) -> float:
             mz = np.sum(other & (dz[i] == 0))
             mx = np.sum(other & (dx[i] == 0))
             my = np.sum(other & (dy[i] == 0))
-            total += digamma(mz) - digamma(mx + 1) - digamma(my + 1)
+            terms[i] = digamma(mz) - digamma(mx + 1) - digamma(my + 1)
         elif algorithm == 1:
             nx = np.sum(other & (dx[i] < eps))
             ny = np.sum(other & (dy[i] < eps))
-            total += digamma(k) - digamma(nx + 1) - digamma(ny + 1)
+            terms[i] = digamma(k) - digamma(nx + 1) - digamma(ny + 1)
         else:
             ex, ey = dx[i, nb].max(), dy[i, nb].max()
             nx = np.sum(other & (dx[i] <= ex))
             ny = np.sum(other & (dy[i] <= ey))
-            total += digamma(k) - 1.0 / k - digamma(nx) - digamma(ny)
-    return digamma(n) + total / n
+            terms[i] = digamma(k) - 1.0 / k - digamma(nx) - digamma(ny)
+    return digamma(n) + terms
 
 
 def brute_kl(X: np.ndarray, k: int) -> float:
     """Kozachenko-Leonenko H in nats, max-norm; the order raised past duplicates."""
+    return float(np.mean(brute_kl_terms(X, k)))
+
+
+def brute_kl_terms(X: np.ndarray, k: int) -> np.ndarray:
     X = X.reshape(len(X), -1)
     n, d = X.shape
     D = _cheb(X)
-    total = 0.0
+    terms = np.empty(n)
     for i in range(n):
         row = np.sort(np.delete(D[i], i))
         m = int(np.sum(row == 0))
         ki = k if m < k else m + 1
-        total += d * np.log(2 * row[ki - 1]) - digamma(ki)
-    return digamma(n) + total / n
+        terms[i] = d * np.log(2 * row[ki - 1]) - digamma(ki)
+    return digamma(n) + terms
 
 
 def _sample(seed: int, n: int, d: int, kind: str) -> np.ndarray:
@@ -136,6 +145,36 @@ def test_pi_is_brute_force_on_lagged_pairs():
     for lag in (1, 4):
         got = KSGEstimator(k=3, algorithm=2, base="e").predictive_information(s, lag=lag)
         assert got == pytest.approx(brute_ksg(s[:-lag], s[lag:], 3, 2), abs=1e-10)
+
+
+@pytest.mark.parametrize("algorithm", [1, 2])
+def test_block_pi_is_ksg_of_hand_built_blocks(algorithm):
+    s = np.cumsum(np.random.default_rng(6).normal(size=(250, 2)), axis=0)
+    # past = 2, future = 3, lag = 1: P_t = (s_t, s_t+1), F_t = (s_t+2, s_t+3, s_t+4)
+    n = 250 - 1 - 2 - 3 + 2
+    P = np.hstack([s[0:n], s[1 : n + 1]])
+    F = np.hstack([s[2 : n + 2], s[3 : n + 3], s[4 : n + 4]])
+    got = KSGEstimator(algorithm=algorithm, base="e").predictive_information(s, past=2, future=3)
+    assert got == pytest.approx(brute_ksg(P, F, 4, algorithm), abs=1e-10)
+
+
+def test_local_values_are_the_per_point_terms():
+    rng = np.random.default_rng(9)
+    X = rng.normal(size=(200, 2))
+    Y = X[:, :1] + rng.normal(size=(200, 1))
+    for algorithm in (1, 2):
+        est = KSGEstimator(algorithm=algorithm, base="e")
+        loc = est.local_mutual_information(X, Y)
+        np.testing.assert_allclose(loc, brute_ksg_terms(X, Y, 4, algorithm), atol=1e-10)
+        assert loc.mean() == pytest.approx(est.mutual_information(X, Y), abs=1e-12)
+        s = np.cumsum(X, axis=0)
+        lpi = est.local_predictive_information(s)
+        assert lpi.shape == (199,)
+        assert lpi.mean() == pytest.approx(est.predictive_information(s), abs=1e-12)
+    est = KSGEstimator(k=3)
+    lh = est.local_entropy(X)
+    np.testing.assert_allclose(lh * math.log(2), brute_kl_terms(X, 3), atol=1e-10)
+    assert lh.mean() == pytest.approx(est.entropy(X), abs=1e-12)
 
 
 # -- accuracy against closed forms ----------------------------------------------------

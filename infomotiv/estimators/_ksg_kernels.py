@@ -692,6 +692,24 @@ def ksg_sum(algorithm, k, eps, dups, nx, ny):
     return digamma_int(n) + s / n
 
 
+@njit(cache=True)
+def ksg_local(algorithm, k, eps, dups, nx, ny):
+    """Per-point KSG terms in nats (their mean is the estimate of ksg_sum)."""
+    n = eps.shape[0]
+    out = np.empty(n)
+    base = digamma_int(n)
+    psi_k = digamma_int(k)
+    for i in range(n):
+        if eps[i] == 0.0:
+            t = digamma_int(dups[i]) - digamma_int(nx[i] + 1) - digamma_int(ny[i] + 1)
+        elif algorithm == 1:
+            t = psi_k - digamma_int(nx[i] + 1) - digamma_int(ny[i] + 1)
+        else:
+            t = psi_k - 1.0 / k - digamma_int(nx[i]) - digamma_int(ny[i])
+        out[i] = base + t
+    return out
+
+
 # -- Kozachenko-Leonenko ---------------------------------------------------------
 @njit(cache=True)
 def _kl_range(tree, k, start, stop, logr, kk):
@@ -735,6 +753,17 @@ def kl_sum(logr, kk, d):
     for i in range(n):
         s += d * logr[i] - digamma_int(kk[i])
     return digamma_int(n) + s / n
+
+
+@njit(cache=True)
+def kl_local(logr, kk, d):
+    """Per-point psi(N) - psi(k_i) + d log(2 r_i) in nats (mean: kl_sum)."""
+    n = logr.shape[0]
+    out = np.empty(n)
+    base = digamma_int(n)
+    for i in range(n):
+        out[i] = base + d * logr[i] - digamma_int(kk[i])
+    return out
 
 
 def kl_terms(X, k, threads):

@@ -33,6 +33,7 @@ import numba
 import numpy as np
 
 from .._validation import check_base, check_choice, check_int, check_real
+from . import _embedding as emb
 from . import _ksg_kernels as K
 from .base import Estimator
 
@@ -76,8 +77,14 @@ class KSGEstimator(Estimator):
     *Neighbour search.* A balanced k-d tree with bounding boxes, O(N log N)
     in practice; one-dimensional marginals are counted by galloping search in
     sorted values, two-dimensional ones by galloping rank bounds and one
-    Fenwick-tree sweep, wider ones on a k-d tree. Distances are max_c |a_c - b_c| in floating point, so the
-    result equals a brute-force O(N^2) evaluation of the same formulas.
+    Fenwick-tree sweep, wider ones on a k-d tree. Distances are
+    max_c |a_c - b_c| in floating point, so the result equals a brute-force
+    O(N^2) evaluation of the same formulas.
+
+    *Local values* (``local_entropy``, ``local_mutual_information``,
+    ``local_predictive_information``) are the per-point terms of the sums
+    above, psi(N) included, so their mean is the estimate. Block PI
+    (``past``, ``future`` > 1) is KSG on the embedded blocks.
 
     *Ties.* The k nearest neighbours of z_i are the first k points j != i in
     the order (distance, row index): among points tied at the k-th distance
@@ -163,7 +170,8 @@ class KSGEstimator(Estimator):
         finally:
             numba.set_num_threads(old)
 
-    def _ksg(self, X: np.ndarray, Y: np.ndarray) -> float:
+    def _ksg_parts(self, X: np.ndarray, Y: np.ndarray):
+        """Per-point eps, duplicate and marginal counts of KSG on (X, Y)."""
         n = X.shape[0]
         self._check_n(n, "x and y")
         k = self._k
@@ -182,16 +190,17 @@ class KSGEstimator(Estimator):
                 "joint space; they are treated as atoms (Gao et al. 2017). Pass noise > 0 "
                 "to jitter repeated values instead.",
                 UserWarning,
-                stacklevel=4,
+                stacklevel=5,
             )
-        return float(K.ksg_sum(self._algorithm, k, eps, dups, nx, ny))
+        return self._algorithm, k, eps, dups, nx, ny
 
-    # -- hooks --------------------------------------------------------------
-    def _entropy(self, X: np.ndarray) -> float:
+    def _ksg(self, X: np.ndarray, Y: np.ndarray) -> float:
+        return float(K.ksg_sum(*self._ksg_parts(X, Y)))
+
+    def _kl_parts(self, X: np.ndarray):
         n, d = X.shape
         self._check_n(n, "x")
-        X = self._jitter(X, 0)
-        logr, kk = self._run(K.kl_terms, X, self._k)
+        logr, kk = self._run(K.kl_terms, self._jitter(X, 0), self._k)
         if kk.min() < 0:
             raise ValueError(
                 "x: all samples are identical, so its differential entropy is -inf; "
@@ -204,9 +213,19 @@ class KSGEstimator(Estimator):
                 "duplicates; their neighbour order is raised to the first distinct "
                 "neighbour. Pass noise > 0 to jitter repeated values instead.",
                 UserWarning,
-                stacklevel=3,
+                stacklevel=4,
             )
-        return float(K.kl_sum(logr, kk, float(d)))
+        return logr, kk, float(d)
+
+    def _blocks(self, S: np.ndarray, lag: int, past: int, future: int):
+        """Past and future blocks of the once-jittered series."""
+        S = self._jitter(S, 0)
+        b = emb.pi_blocks(S.shape[0], lag, past, future)
+        return emb.block(S, b.past_start, past, b.n), emb.block(S, b.future_start, future, b.n)
+
+    # -- hooks --------------------------------------------------------------
+    def _entropy(self, X: np.ndarray) -> float:
+        return float(K.kl_sum(*self._kl_parts(X)))
 
     def _mutual_information(self, X: np.ndarray, Y: np.ndarray) -> float:
         return self._ksg(self._jitter(X, 0), self._jitter(Y, 1))
@@ -214,3 +233,16 @@ class KSGEstimator(Estimator):
     def _predictive_information(self, S: np.ndarray, lag: int) -> float:
         S = self._jitter(S, 0)
         return self._ksg(S[:-lag], S[lag:])
+
+    def _block_pi(self, S: np.ndarray, lag: int, past: int, future: int) -> float:
+        return self._ksg(*self._blocks(S, lag, past, future))
+
+    # -- local values: the per-point terms, whose means are the estimates -------
+    def _local_entropy(self, X: np.ndarray) -> np.ndarray:
+        return K.kl_local(*self._kl_parts(X))
+
+    def _local_mutual_information(self, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
+        return K.ksg_local(*self._ksg_parts(self._jitter(X, 0), self._jitter(Y, 1)))
+
+    def _local_block_pi(self, S: np.ndarray, lag: int, past: int, future: int) -> np.ndarray:
+        return K.ksg_local(*self._ksg_parts(*self._blocks(S, lag, past, future)))
