@@ -262,3 +262,41 @@ def test_params_round_trip():
         "range": (-1, 1),
     }
     assert PairwiseEstimator(**params).get_params() == params
+
+
+# -- block PI, local values, significance --------------------------------------------------
+def test_block_pi_is_embedded_per_pair():
+    S = _stream(300, 4, 5)
+    est = PairwiseEstimator(pairs=3, bins=5, range=(-4.0, 4.0), base="e")
+    ref = BinnedEstimator(bins=5, range=(-4.0, 4.0), base="e")
+    got = est.predictive_information(S, past=2, future=2)
+    want = sum(ref.predictive_information(S[:, list(p)], past=2, future=2) for p in est.pairs_)
+    assert got == pytest.approx(want, abs=1e-12)
+
+
+def test_local_values_sum_over_pairs():
+    S = _stream(300, 5, 6)
+    est = PairwiseEstimator(pairs=4, bins=6, base="e")
+    ref = BinnedEstimator(bins=6, base="e")
+    lpi = est.local_predictive_information(S)
+    want = sum(ref.local_predictive_information(S[:, list(p)]) for p in est.pairs_)
+    np.testing.assert_allclose(lpi, want, atol=1e-12)
+    assert lpi.mean() == pytest.approx(est.predictive_information(S), abs=1e-10)
+    lh = est.local_entropy(S)
+    assert lh.mean() == pytest.approx(est.entropy(S), abs=1e-10)
+    lmi = est.local_mutual_information(S[:-1], S[1:])
+    np.testing.assert_allclose(lmi, lpi, atol=1e-12)
+
+
+def test_significance_keeps_the_tested_pairs():
+    S = _stream(200, 8, 7)
+    redraw = PairwiseEstimator(pairs=5, redraw=True, bins=4)
+    res = redraw.significance("pi", S, n=30)
+    tested = list(redraw.pairs_)
+    fixed = PairwiseEstimator(pairs=tested, bins=4)
+    ref = fixed.significance("pi", S, n=30)
+    assert res.estimate == ref.estimate
+    np.testing.assert_array_equal(res.null, ref.null)
+    assert res.p_value < 0.1  # AR(1) coupling: clearly dependent
+    with pytest.raises(NotImplementedError, match="one-step"):
+        fixed.significance("pi", S, n=5, past=2)

@@ -135,6 +135,7 @@ class PairwiseEstimator(Estimator):
         self.discrete = self._inner.discrete
         self._calls = 0
         self._fixed: dict[int, np.ndarray] = {}
+        self._pinned: np.ndarray | None = None
         self.pairs_: list[tuple[int, int]] = []
 
     def get_params(self) -> dict[str, Any]:
@@ -158,7 +159,9 @@ class PairwiseEstimator(Estimator):
             )
         spec = self._pairs
         total = d * (d - 1) // 2
-        if isinstance(spec, tuple):
+        if self._pinned is not None:  # surrogates of a test reuse the tested pairs
+            arr = self._pinned
+        elif isinstance(spec, tuple):
             arr = np.array(spec, dtype=np.int64)
             if arr.max() >= d:
                 raise ValueError(
@@ -206,6 +209,22 @@ class PairwiseEstimator(Estimator):
         d = A.shape[1]
         return np.full(d, lo[0]), np.full(d, hi[0])
 
+    def _loop(self, hook: str, pairs: np.ndarray, arrays: tuple, *args: Any):
+        """sum over pairs of the inner ``hook`` on the pair's columns of ``arrays``."""
+        fn = getattr(self._inner, hook)
+        total = 0.0
+        for p in pairs:
+            total = total + fn(*(np.ascontiguousarray(A[:, p]) for A in arrays), *args)
+        return total
+
+    @staticmethod
+    def _same_columns(X: np.ndarray, Y: np.ndarray) -> None:
+        if X.shape[1] != Y.shape[1]:
+            raise ValueError(
+                "pairwise mutual information pairs column k of x with column k of y: "
+                f"x and y need the same number of columns, got {X.shape[1]} and {Y.shape[1]}"
+            )
+
     # -- hooks ----------------------------------------------------------------
     def _entropy(self, X: np.ndarray) -> float:
         pairs = self._draw(X.shape[1], "x")
@@ -213,14 +232,10 @@ class PairwiseEstimator(Estimator):
         if spec is not None:
             lo, hi = self._edges(X, spec[1], spec[2])
             return float(PK.pairwise_entropy(X, pairs, lo, hi, spec[0]))
-        return float(sum(self._inner._entropy(np.ascontiguousarray(X[:, p])) for p in pairs))
+        return float(self._loop("_entropy", pairs, (X,)))
 
     def _mutual_information(self, X: np.ndarray, Y: np.ndarray) -> float:
-        if X.shape[1] != Y.shape[1]:
-            raise ValueError(
-                "pairwise mutual information pairs column k of x with column k of y: "
-                f"x and y need the same number of columns, got {X.shape[1]} and {Y.shape[1]}"
-            )
+        self._same_columns(X, Y)
         pairs = self._draw(X.shape[1], "x")
         sx = self._uniform_spec(2, 0, 4, "x")
         sy = self._uniform_spec(2, 2, 4, "y")
@@ -228,15 +243,7 @@ class PairwiseEstimator(Estimator):
             xlo, xhi = self._edges(X, sx[1], sx[2])
             ylo, yhi = self._edges(Y, sy[1], sy[2])
             return float(PK.pairwise_mi(X, Y, pairs, xlo, xhi, sx[0], ylo, yhi, sy[0]))
-        inner = self._inner
-        return float(
-            sum(
-                inner._mutual_information(
-                    np.ascontiguousarray(X[:, p]), np.ascontiguousarray(Y[:, p])
-                )
-                for p in pairs
-            )
-        )
+        return float(self._loop("_mutual_information", pairs, (X, Y)))
 
     def _predictive_information(self, S: np.ndarray, lag: int) -> float:
         pairs = self._draw(S.shape[1], "s")
@@ -244,7 +251,38 @@ class PairwiseEstimator(Estimator):
         if spec is not None:
             lo, hi = self._edges(S, spec[1], spec[2])
             return float(PK.pairwise_pi(S, pairs, lo, hi, spec[0], lag))
-        inner = self._inner
-        return float(
-            sum(inner._predictive_information(np.ascontiguousarray(S[:, p]), lag) for p in pairs)
-        )
+        return float(self._loop("_predictive_information", pairs, (S,), lag))
+
+    def _block_pi(self, S: np.ndarray, lag: int, past: int, future: int) -> float:
+        # blocks are embedded per pair: the pairs are of sensors, not of lagged copies
+        pairs = self._draw(S.shape[1], "s")
+        return float(self._loop("_block_pi", pairs, (S,), lag, past, future))
+
+    # -- local values: sums over pairs of the inner estimator's local values -------
+    def _local_entropy(self, X: np.ndarray) -> np.ndarray:
+        return self._loop("_local_entropy", self._draw(X.shape[1], "x"), (X,))
+
+    def _local_mutual_information(self, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
+        self._same_columns(X, Y)
+        return self._loop("_local_mutual_information", self._draw(X.shape[1], "x"), (X, Y))
+
+    def _local_block_pi(self, S: np.ndarray, lag: int, past: int, future: int) -> np.ndarray:
+        pairs = self._draw(S.shape[1], "s")
+        return self._loop("_local_block_pi", pairs, (S,), lag, past, future)
+
+    # -- significance -----------------------------------------------------------
+    def _prepare_test(self, measure: str, data: tuple, kw: dict) -> tuple:
+        if measure == "predictive_information" and (kw["past"], kw["future"]) != (1, 1):
+            # the base class would embed all sensors into one block and pair its columns
+            raise NotImplementedError(
+                "pairwise significance supports the one-step PI only (past=1, future=1)"
+            )
+        return super()._prepare_test(measure, data, kw)
+
+    def _null_distribution(self, A, B, C, perms: np.ndarray) -> np.ndarray:
+        # every surrogate uses the pairs of the estimate, also with redraw=True
+        self._pinned = np.array(self.pairs_, dtype=np.int64)
+        try:
+            return super()._null_distribution(A, B, C, perms)
+        finally:
+            self._pinned = None
