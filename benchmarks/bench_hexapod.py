@@ -10,10 +10,12 @@ For each task, physics steps per second of a full episode:
 
 The replay loop is the reference: it runs exactly the task's physics (checked:
 same final torso position) with nothing but the ctrl assignment in Python.
-Each timing is the best of ``--repeat`` interleaved rounds (the machine is
-shared); the last row per task times the episode with ``mj_step`` replaced by a
-no-op, i.e. the pure cost of controller, servo mapping, recording and checks
-(in % of the replay loop's time). Run:
+Each timing is the best of ``--repeat`` interleaved rounds, in wall time and
+in CPU time of this process (the machine is shared: CPU time is what the
+single-threaded comparisons use, wall time what the 2-thread speed-up uses).
+The last row per task times the episode with ``mj_step`` replaced by a no-op,
+i.e. the pure cost of controller, servo mapping, recording and checks (in % of
+the replay loop's time). Run:
 ``python benchmarks/bench_hexapod.py [--repeat 3] [--out docs/hexapod_bench.md]``.
 """
 
@@ -32,12 +34,15 @@ from infomotiv.tasks.hexapod import handset_cpg_theta
 
 
 def best(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+    """Best wall time of ``repeat`` calls."""
+    return min(timed(fn)[0] for _ in range(repeat))
+
+
+def timed(fn) -> tuple[float, float]:
+    """(wall seconds, CPU seconds of this process) of one call."""
+    w0, c0 = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - w0, time.process_time() - c0
 
 
 def recorded_controls(task, theta) -> np.ndarray:
@@ -109,19 +114,34 @@ def bench_task(name: str, params: dict, theta: np.ndarray, repeat: int) -> list[
         "b1": lambda: task.evaluate_batch(pop, n_jobs=1),
         "b2": lambda: task.evaluate_batch(pop, n_jobs=2),
     }
-    t = {k: np.inf for k in fns}
+    wall = {k: np.inf for k in fns}
+    wall_b2 = cpu_b2 = np.nan
+    cpu = {k: np.inf for k in fns}
     for _ in range(repeat):
         for k, fn in fns.items():
-            t[k] = min(t[k], best(fn, 1))
+            w, c = timed(fn)
+            if k == "b2" and w < wall[k]:
+                wall_b2, cpu_b2 = w, c  # CPU / wall > 1: both threads ran at once
+            wall[k], cpu[k] = min(wall[k], w), min(cpu[k], c)
     overhead = python_overhead(task, theta, repeat)
-    rows = [
-        (name, "bare mj_step (standing, constant ctrl)", steps / t["bare"], np.nan),
-        (name, "bare mj_step(nsub), replayed ctrl", steps / t["replay"], 1.0),
-        (name, "task.evaluate", steps / t["task"], t["replay"] / t["task"]),
-        (name, "evaluate_batch(8), 1 thread", 8 * steps / t["b1"], 8 * t["replay"] / t["b1"]),
-        (name, "evaluate_batch(8), 2 threads", 8 * steps / t["b2"], 8 * t["replay"] / t["b2"]),
-        (name, "controller + recording alone, % of replay", 100 * overhead / t["replay"], np.nan),
-    ]
+    n = {"bare": steps, "replay": steps, "task": steps, "b1": 8 * steps, "b2": 8 * steps}
+    label = {
+        "bare": "bare mj_step (standing, constant ctrl)",
+        "replay": "bare mj_step(nsub), replayed ctrl",
+        "task": "task.evaluate",
+        "b1": "evaluate_batch(8), 1 thread",
+        "b2": "evaluate_batch(8), 2 threads",
+    }
+    rows = []
+    for k in fns:
+        ratio = (n[k] / cpu[k]) / (steps / cpu["replay"])  # CPU-time throughput ratio
+        speedup = (n[k] / wall[k]) / (8 * steps / wall["b1"]) if k in ("b1", "b2") else np.nan
+        util = cpu_b2 / wall_b2 if k == "b2" else np.nan
+        rows.append((name, label[k], n[k] / wall[k], n[k] / cpu[k], ratio, speedup, util))
+    pct = 100 * overhead / wall["replay"]
+    rows.append(
+        (name, "controller + recording alone (% of replay)", *[np.nan] * 2, pct, *[np.nan] * 2)
+    )
     return rows
 
 
@@ -138,13 +158,22 @@ def main() -> None:
     rows = []
     for name, params, theta in cases:
         rows += bench_task(name, params, theta, args.repeat)
+    load = os.getloadavg()
     head = (
         f"mujoco {mujoco.__version__}, numpy {np.__version__}, python "
-        f"{platform.python_version()}, {os.cpu_count()} cores, best of {args.repeat}\n\n"
-        "| task | loop | physics steps/s | ratio to the replay loop |\n|---|---|---:|---:|\n"
+        f"{platform.python_version()}, {os.cpu_count()} cores, best of {args.repeat}, "
+        f"load average at the end {load[0]:.1f}\n\n"
+        "| task | loop | steps/s (wall) | steps/s (CPU) | CPU-throughput ratio to replay "
+        "| wall speed-up vs 1 thread | CPU / wall |\n|---|---|---:|---:|---:|---:|---:|\n"
     )
+
+    def cell(v: float, fmt: str) -> str:
+        return "" if np.isnan(v) else format(v, fmt)
+
     table = head + "".join(
-        f"| {a} | {b} | {c:,.0f} | {'' if np.isnan(r) else f'{r:.2f}'} |\n" for a, b, c, r in rows
+        f"| {a} | {b} | {cell(w, ',.0f')} | {cell(c, ',.0f')} | {cell(r, '.2f')} "
+        f"| {cell(sp, '.2f')} | {cell(u, '.2f')} |\n"
+        for a, b, w, c, r, sp, u in rows
     )
     print(table)
     if args.out:

@@ -70,15 +70,20 @@ def main() -> None:
     marks = sorted({0, args.batches // 4, args.batches // 2, args.batches - 1})
     lines = [
         f"hexapod-locomotion, T = {args.horizon}, {args.batches} batches x 4 episodes, "
-        f"{args.seeds} seeds per gamma, wall time {wall:.0f} s\n",
-        "| gamma | " + " | ".join(f"R_ex @ batch {b + 1}" for b in marks) + " | R_PI @ last |",
+        f"{args.seeds} seeds per gamma, wall time {wall:.0f} s; mean +- std over seeds of "
+        "the 10-batch mean reward\n",
+        "| gamma | "
+        + " | ".join(f"R_ex, batches {max(1, b - 8)}-{b + 1}" for b in marks)
+        + " | R_PI, last 10 |",
         "|---|" + "---:|" * (len(marks) + 1),
     ]
     for g, runs in curves.items():
         ex = np.array([r["r_ex"] for r in runs])
         pi = np.array([r["r_pi"] for r in runs])
-        cells = [f"{ex[:, b].mean():.2f} +- {ex[:, b].std():.2f}" for b in marks]
-        lines.append(f"| {g:g} | " + " | ".join(cells) + f" | {pi[:, -1].mean():.2f} |")
+        # mean over the 10 batches up to the mark (single batches are 4 episodes)
+        win = [ex[:, max(0, b - 9) : b + 1].mean(1) for b in marks]
+        cells = [f"{w.mean():.2f} +- {w.std():.2f}" for w in win]
+        lines.append(f"| {g:g} | " + " | ".join(cells) + f" | {pi[:, -10:].mean():.2f} |")
     table = "\n".join(lines) + "\n"
     print(table)
     tmp = args.out + ".md.tmp"

@@ -51,6 +51,12 @@ def test_registry_and_interface(loco, rescue0):
     assert rescue0.horizon * rescue0.control_dt == pytest.approx(25.0)
     assert loco.horizon * loco.control_dt == pytest.approx(100.0)
     assert loco.get_params() == {"horizon": 1000, "start_noise": 0.0}
+    # the paper's PGPE settings travel with the tasks
+    assert loco.paper_pgpe == {"sigma_init": 2.0, "alpha": 0.1, "rollouts": 2}
+    assert loco.paper_batches == 250
+    assert rescue0.paper_pgpe["alpha"] == 0.5 and rescue0.paper_pgpe["rollouts"] == 1
+    assert rescue0.paper_batches == 5000
+    assert tasks.get("hexapod-rescue", wall_height=0.2, horizon=5).paper_batches == 35000
 
 
 def test_locomotion_counts(loco):

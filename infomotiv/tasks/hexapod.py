@@ -57,14 +57,14 @@ def _default_jobs() -> int:
 class _HexapodTask(Task):
     """Shared MuJoCo episode loop; subclasses build the model and the controller.
 
-    Subclasses set ``_xml`` (model source), ``_control_dt``, ``_n_neurons`` and
-    implement ``_controller(theta) -> (M, b, a0)`` with ``M`` of shape
-    (n_neurons, n_neurons + 12) acting on ``[a; q]`` (q = the 12 actuated joint
-    angles in radians), ``b`` (n_neurons,) and the initial neuron state ``a0``.
-    The last 12 neurons are the motor outputs, in actuator order.
+    Subclasses call ``_build(xml, control_dt, horizon, start_noise)`` in
+    ``__init__``, set ``_v_max`` and implement ``_r_ex(xy)`` and
+    ``_controller(theta) -> (M, b, a0)`` with ``M`` of shape (n, n + 12)
+    acting on ``[a; q]`` (q = the 12 actuated joint angles in radians), ``b``
+    (n,) and the initial neuron state ``a0`` (n,). The last 12 neurons are the
+    motor outputs, in actuator order.
     """
 
-    _n_neurons: int
     _v_max: float  # documented upper bound of the torso speed, m/s
 
     def _build(self, xml: str, control_dt: float, horizon: int, start_noise: float) -> None:
@@ -80,7 +80,6 @@ class _HexapodTask(Task):
         # the 12 actuated joints, in actuator order
         self._act_joints = np.array([m.actuator_trnid[i, 0] for i in range(m.nu)])
         self._qadr = np.ascontiguousarray(m.jnt_qposadr[self._act_joints], dtype=np.int64)
-        self._dadr = np.ascontiguousarray(m.jnt_dofadr[self._act_joints], dtype=np.int64)
         rng = m.jnt_range[self._act_joints]
         self.joint_ranges = np.ascontiguousarray(rng, dtype=np.float64)
         self._mid = rng.mean(axis=1)
@@ -357,7 +356,9 @@ class HexapodLocomotion(_HexapodTask):
 
     name = "hexapod-locomotion"
     n_params = 32
-    _n_neurons = 24
+    #: the paper's PGPE settings for this task (section "Hexapod locomotion")
+    paper_pgpe = {"sigma_init": 2.0, "alpha": 0.1, "rollouts": 2}
+    paper_batches = 250
     _v_max = hm.LOCOMOTION["velocity_max"] * 1.6
 
     def __init__(self, horizon: int = 1000, start_noise: float = 0.0) -> None:
@@ -412,7 +413,9 @@ class HexapodRescue(_HexapodTask):
 
     name = "hexapod-rescue"
     n_params = 156
-    _n_neurons = 12
+    #: the paper's PGPE settings (section "Hexapod self-rescue"); its batch
+    #: counts were 5000 / 7000 / 35000 for h = 0 / 0.1 / 0.2 (:attr:`paper_batches`)
+    paper_pgpe = {"sigma_init": 2.0, "alpha": 0.5, "alpha_sigma": 0.05, "rollouts": 1}
     _v_max = 1.0
 
     def __init__(
@@ -426,6 +429,7 @@ class HexapodRescue(_HexapodTask):
         self.trap_radius = check_real(trap_radius, "trap_radius", minimum=1.0, maximum=50.0)
         xml = hm.rescue_xml(self.wall_height, self.trap_radius)
         self._build(xml, hm.RESCUE["control_dt"], horizon, start_noise)
+        self.paper_batches = {0.0: 5000, 0.1: 7000, 0.2: 35000}.get(self.wall_height)
         self.sensor_names = tuple(f"{leg}_{j}" for leg in hm.LEGS for j in ("ud", "fb"))
         self.sensor_ranges = self.joint_ranges.copy()
 
