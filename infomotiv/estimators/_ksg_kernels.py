@@ -209,6 +209,38 @@ def _box_maxdist(bmin, bmax, m, x, c0, D):
     return d
 
 
+@njit(cache=True, inline="always")
+def _dist(TP, p, x, c0, D):
+    """Max-norm distance between tree point p and x (coordinates c0..)."""
+    d = 0.0
+    for c in range(D):
+        t = abs(TP[p, c] - x[c0 + c])
+        if t > d:
+            d = t
+    return d
+
+
+@njit(cache=True, inline="always")
+def _push_children(bmin, bmax, node, x, D, sn, sd, sp):
+    """Push node's children with their box distances, the farther first so
+    the nearer is searched first; returns the new stack size."""
+    a = 2 * node + 1
+    b = a + 1
+    da = _box_mindist(bmin, bmax, a, x, 0, D)
+    db = _box_mindist(bmin, bmax, b, x, 0, D)
+    if da <= db:
+        sn[sp] = b
+        sd[sp] = db
+        sn[sp + 1] = a
+        sd[sp + 1] = da
+    else:
+        sn[sp] = a
+        sd[sp] = da
+        sn[sp + 1] = b
+        sd[sp + 1] = db
+    return sp + 2
+
+
 @njit(cache=True)
 def _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd):
     """The k nearest neighbours of tree point q (itself excluded) in leaf ``leaf``.
@@ -256,11 +288,7 @@ def _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, 
                 if p == q:
                     continue
                 worst = hd[km]
-                d = 0.0
-                for c in range(D):
-                    t = abs(TP[p, c] - x[c])
-                    if t > d:
-                        d = t
+                d = _dist(TP, p, x, 0, D)
                 if d > worst or worst == 0.0:
                     continue
                 op = oid[p]
@@ -278,22 +306,7 @@ def _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, 
                 hd[j] = d
                 hp[j] = p
         else:
-            a = 2 * node + 1
-            b = a + 1
-            da = _box_mindist(bmin, bmax, a, x, 0, D)
-            db = _box_mindist(bmin, bmax, b, x, 0, D)
-            # push the farther child first so the nearer one is searched first
-            if da <= db:
-                sn[sp] = b
-                sd[sp] = db
-                sn[sp + 1] = a
-                sd[sp + 1] = da
-            else:
-                sn[sp] = a
-                sd[sp] = da
-                sn[sp + 1] = b
-                sd[sp + 1] = db
-            sp += 2
+            sp = _push_children(bmin, bmax, node, x, D, sn, sd, sp)
 
 
 @njit(cache=True)
@@ -313,29 +326,11 @@ def _nearest_distinct(TP, x, node_lo, node_hi, bmin, bmax, n_internal, sn, sd):
             continue
         if node >= n_internal:
             for p in range(node_lo[node], node_hi[node]):
-                d = 0.0
-                for c in range(D):
-                    t = abs(TP[p, c] - x[c])
-                    if t > d:
-                        d = t
+                d = _dist(TP, p, x, 0, D)
                 if 0.0 < d < best:
                     best = d
         else:
-            a = 2 * node + 1
-            b = a + 1
-            da = _box_mindist(bmin, bmax, a, x, 0, D)
-            db = _box_mindist(bmin, bmax, b, x, 0, D)
-            if da <= db:
-                sn[sp] = b
-                sd[sp] = db
-                sn[sp + 1] = a
-                sd[sp + 1] = da
-            else:
-                sn[sp] = a
-                sd[sp] = da
-                sn[sp + 1] = b
-                sd[sp + 1] = db
-            sp += 2
+            sp = _push_children(bmin, bmax, node, x, D, sn, sd, sp)
     return best
 
 
@@ -360,11 +355,7 @@ def _count_one(TP, x, c0, r, strict, node_lo, node_hi, bmin, bmax, n_internal, s
             continue
         if node >= n_internal:
             for p in range(node_lo[node], node_hi[node]):
-                d = 0.0
-                for c in range(D):
-                    t = abs(TP[p, c] - x[c0 + c])
-                    if t > d:
-                        d = t
+                d = _dist(TP, p, x, c0, D)
                 if d < r or (not strict and d == r):
                     count += 1
         else:
