@@ -144,6 +144,13 @@ def _floor(size: float) -> str:
     )
 
 
+def _jointpos_sensors(joints: tuple[str, str]) -> str:
+    """One ``jointpos`` sensor per actuated joint, in actuator order."""
+    return "".join(
+        f'    <jointpos name="{leg}_{j}" joint="{leg}_{j}"/>\n' for leg in LEGS for j in joints
+    )
+
+
 def locomotion_xml() -> str:
     """MJCF of the YARS hexapod of the locomotion experiment (see :data:`LOCOMOTION`).
 
@@ -225,10 +232,7 @@ def locomotion_xml() -> str:
                 f'kv="{kv:.12g}" ctrlrange="{-vm:g} {vm:g}" actrange="{_fmt(rng)}" '
                 f'forcerange="{-c["force_max"]:g} {c["force_max"]:g}"/>\n'
             )
-    parts.append("  </actuator>\n  <sensor>\n")
-    for leg in LEGS:
-        for j in ("thc", "fti"):
-            parts.append(f'    <jointpos name="{leg}_{j}" joint="{leg}_{j}"/>\n')
+    parts.append("  </actuator>\n  <sensor>\n" + _jointpos_sensors(("thc", "fti")))
     for leg in LEGS:
         parts.append(f'    <touch name="{leg}_contact" site="{leg}_foot"/>\n')
     parts.append("  </sensor>\n</mujoco>\n")
@@ -475,9 +479,6 @@ def rescue_xml(wall_height: float = 0.0, trap_radius: float | None = None) -> st
                 f'ctrlrange="{-lim:.12g} {lim:.12g}" '
                 f'forcerange="{-c["hip_power"]:g} {c["hip_power"]:g}"/>\n'
             )
-    parts.append("  </actuator>\n  <sensor>\n")
-    for leg in LEGS:
-        for j in ("ud", "fb"):
-            parts.append(f'    <jointpos name="{leg}_{j}" joint="{leg}_{j}"/>\n')
+    parts.append("  </actuator>\n  <sensor>\n" + _jointpos_sensors(("ud", "fb")))
     parts.append("  </sensor>\n</mujoco>\n")
     return "".join(parts)
