@@ -667,6 +667,16 @@ def marginal_counts(X, radius, strict, threads):
 
 
 # -- final sums ----------------------------------------------------------------
+@njit(cache=True, inline="always")
+def _ksg_term(algorithm, k, psi_k, e, m, nx, ny):
+    """One point's KSG term without psi(N); an atom (e == 0) by Gao et al."""
+    if e == 0.0:
+        return digamma_int(m) - digamma_int(nx + 1) - digamma_int(ny + 1)
+    if algorithm == 1:
+        return psi_k - digamma_int(nx + 1) - digamma_int(ny + 1)
+    return psi_k - 1.0 / k - digamma_int(nx) - digamma_int(ny)
+
+
 @njit(cache=True)
 def ksg_sum(algorithm, k, eps, dups, nx, ny):
     """KSG estimate in nats from the per-point quantities (see ksg.py)."""
@@ -674,12 +684,7 @@ def ksg_sum(algorithm, k, eps, dups, nx, ny):
     s = 0.0
     psi_k = digamma_int(k)
     for i in range(n):
-        if eps[i] == 0.0:
-            s += digamma_int(dups[i]) - digamma_int(nx[i] + 1) - digamma_int(ny[i] + 1)
-        elif algorithm == 1:
-            s += psi_k - digamma_int(nx[i] + 1) - digamma_int(ny[i] + 1)
-        else:
-            s += psi_k - 1.0 / k - digamma_int(nx[i]) - digamma_int(ny[i])
+        s += _ksg_term(algorithm, k, psi_k, eps[i], dups[i], nx[i], ny[i])
     return digamma_int(n) + s / n
 
 
@@ -691,13 +696,7 @@ def ksg_local(algorithm, k, eps, dups, nx, ny):
     base = digamma_int(n)
     psi_k = digamma_int(k)
     for i in range(n):
-        if eps[i] == 0.0:
-            t = digamma_int(dups[i]) - digamma_int(nx[i] + 1) - digamma_int(ny[i] + 1)
-        elif algorithm == 1:
-            t = psi_k - digamma_int(nx[i] + 1) - digamma_int(ny[i] + 1)
-        else:
-            t = psi_k - 1.0 / k - digamma_int(nx[i]) - digamma_int(ny[i])
-        out[i] = base + t
+        out[i] = base + _ksg_term(algorithm, k, psi_k, eps[i], dups[i], nx[i], ny[i])
     return out
 
 
