@@ -24,19 +24,23 @@ __all__ = ["check_estimator", "estimator_checks", "CHECKS"]
 Factory = Callable[[], Estimator]
 
 
+def _d(est: Estimator) -> int:
+    """Columns of the suite's data: 1, or as many as the estimator needs."""
+    return max(1, int(getattr(est, "min_columns", 1)))
+
+
 def _data(n: int = 400, d: int = 1, seed: int = 0) -> np.ndarray:
     rng = np.random.default_rng(seed)
     return rng.normal(size=(n, d)) if d > 1 else rng.normal(size=n)
 
 
-def _series(n: int = 600, seed: int = 1) -> np.ndarray:
-    """An AR(1) series with clear one-step dependence."""
+def _series(n: int = 600, seed: int = 1, d: int = 1) -> np.ndarray:
+    """AR(1) columns with clear one-step dependence."""
     rng = np.random.default_rng(seed)
-    s = np.empty(n)
-    s[0] = 0.0
+    s = np.zeros((n, d))
     for t in range(1, n):
-        s[t] = 0.8 * s[t - 1] + rng.normal()
-    return s
+        s[t] = 0.8 * s[t - 1] + rng.normal(size=d)
+    return s[:, 0] if d == 1 else s
 
 
 def _raises(exc: type | tuple, fn: Callable, what: str) -> None:
@@ -61,34 +65,37 @@ def check_is_estimator(make: Factory) -> None:
 
 def check_returns_finite_floats(make: Factory) -> None:
     est = make()
-    x, y = _data(seed=0), _data(seed=1)
+    d = _d(est)
+    x, y = _data(seed=0, d=d), _data(seed=1, d=d)
     for value in (
         est.entropy(x),
         est.mutual_information(x, y),
-        est.predictive_information(_series()),
+        est.predictive_information(_series(d=d)),
     ):
         assert isinstance(value, float), f"expected float, got {type(value)}"
         assert math.isfinite(value), f"non-finite result {value}"
 
 
 def check_deterministic(make: Factory) -> None:
-    s = _series()
-    assert make().predictive_information(s) == make().predictive_information(s)
     est = make()
+    s = _series(d=_d(est))
+    assert make().predictive_information(s) == make().predictive_information(s)
     assert est.predictive_information(s) == est.predictive_information(s)
 
 
 def check_mi_symmetric(make: Factory) -> None:
     est = make()
-    x = _data(seed=2)
-    y = x + 0.5 * _data(seed=3)
+    d = _d(est)
+    x = _data(seed=2, d=d)
+    y = x + 0.5 * _data(seed=3, d=d)
     a, b = est.mutual_information(x, y), est.mutual_information(y, x)
     assert math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12), f"I(X;Y)={a} != I(Y;X)={b}"
 
 
 def check_pi_is_lagged_mi(make: Factory) -> None:
     est = make()
-    s = _series()
+    d = _d(est)
+    s = _series(d=d)
     for lag in (1, 3):
         pi = est.predictive_information(s, lag=lag)
         mi = est.mutual_information(s[:-lag], s[lag:])
@@ -97,21 +104,23 @@ def check_pi_is_lagged_mi(make: Factory) -> None:
 
 def check_dependence_detected(make: Factory) -> None:
     est = make()
-    s = _series()
-    x = _data(seed=4)
+    d = _d(est)
+    s = _series(d=d)
+    x = _data(seed=4, d=d)
     dep = est.predictive_information(s)
-    indep = est.mutual_information(x, _data(seed=5))
+    indep = est.mutual_information(x, _data(seed=5, d=d))
     assert dep > indep, f"PI of AR(1) {dep} not above MI of independent data {indep}"
 
 
 def check_units(make: Factory) -> None:
     est = make()
+    d = _d(est)
     if getattr(est, "normalise", False):
         return
     params = est.get_params()
     if "base" not in params:
         return
-    s = _series()
+    s = _series(d=d)
     bits = type(est)(**{**params, "base": 2}).predictive_information(s)
     nats = type(est)(**{**params, "base": "e"}).predictive_information(s)
     assert math.isclose(bits * math.log(2), nats, rel_tol=1e-9, abs_tol=1e-12), (bits, nats)
@@ -119,13 +128,18 @@ def check_units(make: Factory) -> None:
 
 def check_one_d_equals_column(make: Factory) -> None:
     est = make()
+    d = _d(est)
+    if d > 1:  # an estimator that needs several columns must refuse one, clearly
+        _raises(ValueError, lambda: est.entropy(_data(seed=6)), "1-D data")
+        return
     x = _data(seed=6)
     assert math.isclose(est.entropy(x), est.entropy(x.reshape(-1, 1)), rel_tol=1e-12)
 
 
 def check_bad_input(make: Factory) -> None:
     est = make()
-    good = _data(seed=7)
+    d = _d(est)
+    good = _data(seed=7, d=d)
     nan = good.copy()
     nan[3] = np.nan
     inf = good.copy()
@@ -152,7 +166,10 @@ def check_bad_input(make: Factory) -> None:
 
 def check_integer_input(make: Factory) -> None:
     est = make()
+    d = _d(est)
     x = np.arange(50) % 7
+    if d > 1:
+        x = np.column_stack([np.arange(50) % (7 + j) for j in range(d)])
     a = est.entropy(x)
     b = est.entropy(x.astype(float))
     assert math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-12), (a, b)

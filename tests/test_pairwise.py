@@ -37,7 +37,7 @@ def multi_column_data(monkeypatch):
     def data(n=400, d=1, seed=0):
         return np.random.default_rng(seed).normal(size=(n, 3))
 
-    def series(n=600, seed=1):
+    def series(n=600, seed=1, d=1):
         return _stream(n, 3, seed)
 
     monkeypatch.setattr(testing, "_data", data)

@@ -103,6 +103,8 @@ class Estimator(ParamsMixin, abc.ABC):
     name: str = ""
     #: False for estimators of differential entropy (may be negative)
     discrete: bool = True
+    #: fewest data columns the estimator accepts (the pairwise one needs 2)
+    min_columns: int = 1
 
     base: Any = 2
     #: estimators with a finite alphabet may offer normalised values

@@ -103,6 +103,7 @@ class PairwiseEstimator(Estimator):
     """
 
     name = "pairwise"
+    min_columns = 2
 
     def __init__(
         self,
