@@ -769,3 +769,36 @@ def kl_terms(X, k, threads):
     else:
         _kl_par(tree, k, chunk_bounds(n, 8 * threads), logr, kk)
     return logr, kk
+
+
+# -- Frenzel-Pompe conditional mutual information ----------------------------------
+@njit(cache=True, inline="always")
+def _fp_term(psi_k, e, m, nxz, nyz, nz):
+    """One point's Frenzel-Pompe term; an atom (e == 0) by the mixed-data rule
+    of Gao et al. / Mesner & Shalizi, with m exact copies in the joint space."""
+    t = digamma_int(nz + 1) - digamma_int(nxz + 1) - digamma_int(nyz + 1)
+    if e == 0.0:
+        return digamma_int(m) + t
+    return psi_k + t
+
+
+@njit(cache=True)
+def cmi_sum(k, eps, dups, nxz, nyz, nz):
+    """Frenzel-Pompe I(X;Y|Z) in nats: psi(k) - <psi(n_xz+1) + psi(n_yz+1) - psi(n_z+1)>."""
+    n = eps.shape[0]
+    s = 0.0
+    psi_k = digamma_int(k)
+    for i in range(n):
+        s += _fp_term(psi_k, eps[i], dups[i], nxz[i], nyz[i], nz[i])
+    return s / n
+
+
+@njit(cache=True)
+def cmi_local(k, eps, dups, nxz, nyz, nz):
+    """Per-point Frenzel-Pompe terms in nats (their mean is cmi_sum)."""
+    n = eps.shape[0]
+    out = np.empty(n)
+    psi_k = digamma_int(k)
+    for i in range(n):
+        out[i] = _fp_term(psi_k, eps[i], dups[i], nxz[i], nyz[i], nz[i])
+    return out

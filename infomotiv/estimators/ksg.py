@@ -40,6 +40,18 @@ from .base import Estimator
 __all__ = ["KSGEstimator"]
 
 
+def _warn_atoms(eps: np.ndarray, k: int, stacklevel: int) -> None:
+    atoms = int(np.count_nonzero(eps == 0.0))
+    if atoms:
+        warnings.warn(
+            f"ksg: {atoms} of {eps.shape[0]} samples have at least k={k} exact duplicates in "
+            "the joint space; they are treated as atoms (Gao et al. 2017). Pass noise > 0 "
+            "to jitter repeated values instead.",
+            UserWarning,
+            stacklevel=stacklevel,
+        )
+
+
 def _check_threads(n_jobs: Any) -> int:
     n = check_int(n_jobs, "n_jobs", minimum=-1)
     if n == 0:
@@ -183,16 +195,28 @@ class KSGEstimator(Estimator):
             rx, ry, strict = epsx, epsy, False
         nx = self._run(K.marginal_counts, X, rx, strict)
         ny = self._run(K.marginal_counts, Y, ry, strict)
-        atoms = int(np.count_nonzero(eps == 0.0))
-        if atoms:
-            warnings.warn(
-                f"ksg: {atoms} of {n} samples have at least k={k} exact duplicates in the "
-                "joint space; they are treated as atoms (Gao et al. 2017). Pass noise > 0 "
-                "to jitter repeated values instead.",
-                UserWarning,
-                stacklevel=5,
-            )
+        _warn_atoms(eps, k, stacklevel=6)
         return self._algorithm, k, eps, dups, nx, ny
+
+    def _cmi_parts(self, X: np.ndarray, Y: np.ndarray, Z: np.ndarray):
+        """Per-point eps, duplicate counts and n_xz, n_yz, n_z of Frenzel-Pompe."""
+        self._check_n(X.shape[0], "x, y and z")
+        k = self._k
+        W = np.ascontiguousarray(np.hstack((X, Y, Z)))
+        eps, _, _, dups = self._run(K.joint_knn, W, k, X.shape[1])
+        nxz = self._run(K.marginal_counts, np.ascontiguousarray(np.hstack((X, Z))), eps, True)
+        nyz = self._run(K.marginal_counts, np.ascontiguousarray(np.hstack((Y, Z))), eps, True)
+        nz = self._run(K.marginal_counts, Z, eps, True)
+        _warn_atoms(eps, k, stacklevel=6)
+        return k, eps, dups, nxz, nyz, nz
+
+    def _cmi(self, X: np.ndarray, Y: np.ndarray, Z: np.ndarray) -> float:
+        return float(K.cmi_sum(*self._cmi_parts(X, Y, Z)))
+
+    def _te_xyz(self, src: np.ndarray, tgt: np.ndarray, k: int, l: int, lag: int):
+        """(future, source history, target history) of the once-jittered series."""
+        fut, past, source = self._te_arrays(self._jitter(src, 1), self._jitter(tgt, 0), k, l, lag)
+        return fut, source, past
 
     def _ksg(self, X: np.ndarray, Y: np.ndarray) -> float:
         return float(K.ksg_sum(*self._ksg_parts(X, Y)))
@@ -246,3 +270,36 @@ class KSGEstimator(Estimator):
 
     def _local_block_pi(self, S: np.ndarray, lag: int, past: int, future: int) -> np.ndarray:
         return K.ksg_local(*self._ksg_parts(*self._blocks(S, lag, past, future)))
+
+    # -- conditional MI and transfer entropy (Frenzel & Pompe 2007) -------------
+    def _conditional_mutual_information(self, X: np.ndarray, Y: np.ndarray, Z: np.ndarray) -> float:
+        return self._cmi(self._jitter(X, 0), self._jitter(Y, 1), self._jitter(Z, 2))
+
+    def _local_conditional_mutual_information(
+        self, X: np.ndarray, Y: np.ndarray, Z: np.ndarray
+    ) -> np.ndarray:
+        parts = self._cmi_parts(self._jitter(X, 0), self._jitter(Y, 1), self._jitter(Z, 2))
+        return K.cmi_local(*parts)
+
+    def _transfer_entropy(self, src: np.ndarray, tgt: np.ndarray, k: int, l: int, lag: int):
+        return self._cmi(*self._te_xyz(src, tgt, k, l, lag))
+
+    def _local_transfer_entropy(self, src, tgt, k, l, lag) -> np.ndarray:
+        return K.cmi_local(*self._cmi_parts(*self._te_xyz(src, tgt, k, l, lag)))
+
+    # -- significance: jitter once, so every surrogate shares the estimate's noise
+    def _prepare_test(self, measure: str, data: tuple, kw: dict) -> tuple:
+        if measure == "transfer_entropy":
+            A, B, C = self._te_xyz(*data, kw["k"], kw["l"], kw["lag"])
+            return A, B, C, A.shape[0]
+        if measure == "predictive_information":
+            return super()._prepare_test(measure, (self._jitter(data[0], 0),), kw)
+        jittered = tuple(self._jitter(a, s) for s, a in enumerate(data))
+        return super()._prepare_test(measure, jittered, kw)
+
+    def _null_distribution(self, A, B, C, perms: np.ndarray) -> np.ndarray:
+        out = np.empty(perms.shape[0])
+        for r, perm in enumerate(perms):
+            Bp = np.ascontiguousarray(B[perm])
+            out[r] = self._ksg(A, Bp) if C is None else self._cmi(A, Bp, C)
+        return out
