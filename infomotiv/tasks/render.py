@@ -57,12 +57,24 @@ def write_png(path: str | Path, rgb: np.ndarray) -> None:
     _atomic_write(Path(path), png)
 
 
+def _umask_mode() -> int:
+    """0o666 less the process umask: the mode open() would give a new file."""
+    try:  # Linux: read it without changing it (os.umask is process-wide)
+        with open("/proc/self/status") as f:
+            mask = next(int(ln.split()[1], 8) for ln in f if ln.startswith("Umask:"))
+    except (OSError, StopIteration, ValueError):
+        mask = os.umask(0)
+        os.umask(mask)
+    return 0o666 & ~mask
+
+
 def _atomic_write(path: Path, data: bytes) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
+        os.chmod(tmp, _umask_mode())  # mkstemp makes 0600 files
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -195,6 +207,7 @@ def _schematic(task: Any, out: Path, width: int, height: int, reason: str) -> No
     os.close(fd)
     try:
         fig.savefig(tmp, format="png")
+        os.chmod(tmp, _umask_mode())
         os.replace(tmp, out)
     finally:
         plt.close(fig)
