@@ -82,8 +82,8 @@ def main() -> None:
           f"{args.batches} batches, wall {wall:.0f} s with {args.jobs} jobs")  # fmt: skip
     print()
     head = " | ".join(f"R_ex @ {b}" for b in marks)
-    print(f"| IRF | gamma | {head} | seeds with a batch mean R_ex > 1000 |")
-    print("|---|---|" + "---|" * len(marks) + "---|")
+    print(f"| IRF | gamma | {head} | median @ {args.batches} | seeds with a batch mean > 1000 |")
+    print("|---|---|" + "---|" * len(marks) + "---|---|")
     for (irf, g), runs in curves.items():
         ex = np.array([r[0] for r in runs])
         w = max(1, args.batches // 20)
@@ -92,7 +92,8 @@ def main() -> None:
             v = ex[:, max(0, b - w) : b].mean(axis=1)  # mean over the w batches before b
             cells.append(f"{v.mean():.0f} +- {v.std(ddof=1) / np.sqrt(len(v)):.0f}")
         hit = int((ex.max(axis=1) > 1000).sum())
-        print(f"| {irf} | {100 * g:g} % | " + " | ".join(cells) + f" | {hit} |")
+        med = np.median(ex[:, max(0, args.batches - w) :].mean(axis=1))
+        print(f"| {irf} | {100 * g:g} % | " + " | ".join(cells) + f" | {med:.0f} | {hit} |")
 
     if args.png:
         import matplotlib
