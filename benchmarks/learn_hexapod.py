@@ -1,16 +1,21 @@
-"""Reduced-scale PGPE learning curves on "hexapod-locomotion", gamma = 0 vs 1 %.
+"""Reduced-scale PGPE learning curves on the hexapod tasks, gamma = 0 vs 1 %.
 
-The paper's set-up (section "Hexapod locomotion") at a smaller scale: PGPE with
-sigma_init 2, alpha 0.1, 2 rollouts per batch (4 episodes), reward
+The paper's set-up (sections "Hexapod locomotion" / "self-rescue") at a smaller
+scale: PGPE with the task's ``paper_pgpe`` settings (locomotion: sigma_init 2,
+alpha 0.1, 2 rollouts per batch = 4 episodes; rescue: sigma_init 2, alpha 0.5,
+alpha_sigma 0.05, 1 rollout = 2 episodes), reward
 R = R_ex + beta(gamma) R_PI with beta = gamma * task.reward_scale and R_PI the
 pairwise approximation over the 12 joint-angle sensors, n = 20 pairs, each
 PI_u on 10 x 10 bins of the joint angles scaled to [-1, 1] by the joint
 limits and normalised by its bound log2(10^2) (so R_PI <= 20).
-Reduced: T = ``--horizon`` control steps (default 300 = 30 s instead of 100 s),
-``--batches`` batches (default 60 instead of 250), ``--seeds`` runs per gamma.
+Reduced: T = ``--horizon`` control steps (locomotion default 300 = 30 s instead
+of 100 s; rescue default the paper's 1250), ``--batches`` batches (default 60;
+paper 250 / 5000+), ``--seeds`` runs per gamma.
 
 Writes a markdown table and a PNG of the mean curves (atomically). Run:
-``python benchmarks/learn_hexapod.py --out docs/hexapod_learning``.
+``python benchmarks/learn_hexapod.py --batches 250 --seeds 3 --out docs/hexapod_learning``,
+``python benchmarks/learn_hexapod.py --task hexapod-rescue --wall-height 0 --batches 300
+--seeds 2 --out docs/hexapod_rescue_learning``.
 """
 
 from __future__ import annotations
@@ -25,17 +30,16 @@ import numpy as np
 from infomotiv import estimators, learners, tasks
 
 
-def run(gamma: float, seed: int, horizon: int, batches: int) -> dict:
-    task = tasks.get("hexapod-locomotion", horizon=horizon)
+def run(gamma: float, seed: int, task_name: str, task_params: dict, batches: int) -> dict:
+    task = tasks.get(task_name, **task_params)
     lo, hi = task.sensor_ranges[:12].T
     est = estimators.get(
         "pairwise", estimator="binned", pairs=20, seed=seed, bins=10, range=(-1.0, 1.0)
     )
     bound = math.log2(10**2)
     beta = gamma * task.reward_scale
-    pgpe = learners.get(
-        "pgpe", n_params=task.n_params, sigma_init=2.0, alpha=0.1, rollouts=2, seed=seed
-    )
+    # the paper's settings for this task (sigma_init, alpha, alpha_sigma, rollouts)
+    pgpe = learners.get("pgpe", n_params=task.n_params, seed=seed, **task.paper_pgpe)
     r_ex_curve, r_pi_curve = [], []
     for _ in range(batches):
         thetas = pgpe.ask()
@@ -56,20 +60,26 @@ def run(gamma: float, seed: int, horizon: int, batches: int) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--horizon", type=int, default=300)
+    ap.add_argument("--task", default="hexapod-locomotion")
+    ap.add_argument("--wall-height", type=float, help="hexapod-rescue only")
+    ap.add_argument("--horizon", type=int, help="default: 300 (locomotion), 1250 (rescue)")
     ap.add_argument("--batches", type=int, default=60)
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--gammas", type=float, nargs="+", default=[0.0, 0.01])
     ap.add_argument("--out", default="docs/hexapod_learning")
     args = ap.parse_args()
+    params = {"horizon": args.horizon or (300 if args.task.endswith("locomotion") else 1250)}
+    if args.wall_height is not None:
+        params["wall_height"] = args.wall_height
     t0 = time.perf_counter()
     curves = {
-        g: [run(g, s, args.horizon, args.batches) for s in range(args.seeds)] for g in args.gammas
+        g: [run(g, s, args.task, params, args.batches) for s in range(args.seeds)]
+        for g in args.gammas
     }
     wall = time.perf_counter() - t0
     marks = sorted({0, args.batches // 4, args.batches // 2, args.batches - 1})
     lines = [
-        f"hexapod-locomotion, T = {args.horizon}, {args.batches} batches x 4 episodes, "
+        f"{args.task} {params}, {args.batches} batches, "
         f"{args.seeds} seeds per gamma, wall time {wall:.0f} s; mean +- std over seeds of "
         "the 10-batch mean reward\n",
         "| gamma | "
