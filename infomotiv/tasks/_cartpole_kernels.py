@@ -39,7 +39,7 @@ import math
 
 import numpy as np
 from llvmlite import ir
-from numba import njit, prange, types
+from numba import config, njit, prange, types
 from numba.extending import intrinsic
 
 # -- physical constants (Barto et al. 1983) ----------------------------------------
@@ -114,6 +114,12 @@ def _bits_to_float(typingctx, i):
         return builder.bitcast(args[0], ir.DoubleType())
 
     return sig, codegen
+
+
+if config.DISABLE_JIT:  # NUMBA_DISABLE_JIT=1 (readable tracebacks): a pure-Python twin
+
+    def _bits_to_float(i):  # noqa: F811
+        return float(np.array(i, dtype=np.int64).view(np.float64))
 
 
 @njit(cache=True, inline="always", error_model="numpy")
