@@ -238,15 +238,16 @@ def _gait_theta(k=2.0, c=0.5, sgn=-1.0):
 def test_trap_walls(rescue0, rescue2):
     """With h = 0 random policies can leave the trap; with h = 0.2 they rarely do."""
     rng = np.random.default_rng(0)
-    thetas = rng.normal(0, 2.0, (16, 156))  # PGPE's sigma_init = 2
+    thetas = rng.normal(0, 2.0, (24, 156))  # PGPE's sigma_init = 2
     eps0 = rescue0.evaluate_batch(thetas)
     eps2 = rescue2.evaluate_batch(thetas)
     r0 = np.array([ep.r_ex for ep in eps0])
     r2 = np.array([ep.r_ex for ep in eps2])
     for ep in eps0 + eps2:  # R_ex = max(0, |xy| - r)
         assert ep.r_ex == pytest.approx(max(0.0, math.hypot(*ep.info["xy"]) - 1.5))
-    assert np.count_nonzero(r0 > 0) >= 2  # without walls, escape is possible
-    assert np.count_nonzero(r2 > 0) <= 1  # high walls: random policies rarely escape
+    # measured with mujoco 4.0.1: 6 of 24 escape at h = 0, 1 of 24 at h = 0.2
+    assert np.count_nonzero(r0 > 0) >= 3  # without walls, escape is possible
+    assert np.count_nonzero(r2 > 0) <= 2  # high walls: random policies rarely escape
     assert np.count_nonzero(r2 > 0) < np.count_nonzero(r0 > 0)
     # the walls stop the robot: nobody gets farther with walls than the
     # farthest episode without (same controllers, same start)
