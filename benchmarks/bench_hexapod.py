@@ -103,7 +103,7 @@ def bench_task(name: str, params: dict, theta: np.ndarray, repeat: int) -> list[
     # the replay reproduces the task's episode: same final torso position
     replay()
     ep = task.evaluate(theta)
-    assert np.allclose(d.xpos[task._torso, :2], ep.info["xy"]), "replay diverged"
+    assert np.allclose(d.qpos[task._root : task._root + 2], ep.info["xy"]), "replay diverged"
 
     # interleave the loops round by round so a busy neighbour slows all alike
     pop = np.tile(theta, (8, 1))

@@ -85,6 +85,9 @@ class _HexapodTask(Task):
         self._mid = rng.mean(axis=1)
         self._half = 0.5 * (rng[:, 1] - rng[:, 0])
         self._torso = m.body("torso").id
+        # the torso's free joint: qpos[root : root + 3] is its position *after*
+        # the last step (xpos lags one physics step behind)
+        self._root = int(m.jnt_qposadr[m.body_jntadr[self._torso]])
         # intvelocity servos (locomotion) take the set point's velocity as ctrl
         self._ramp = bool(m.na)
         if self._ramp and not np.array_equal(m.actuator_actadr, np.arange(m.nu)):
@@ -189,11 +192,12 @@ class _HexapodTask(Task):
         self._check_stable(d)
         if extra:
             rec[:, 12:] = rec[:, 12:] > 0.0  # binary foot contact
-        xy = np.array(d.xpos[self._torso, :2])
+        pos = d.qpos[self._root : self._root + 3]
+        xy = np.array(pos[:2])
         return Episode(
             r_ex=self._r_ex(xy),
             sensors=rec,
-            info={"xy": xy, "torso_z": float(d.xpos[self._torso, 2]), "time": float(d.time)},
+            info={"xy": xy, "torso_z": float(pos[2]), "time": float(d.time)},
         )
 
     def _check_stable(self, d: mujoco.MjData) -> None:
