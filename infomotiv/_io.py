@@ -17,7 +17,7 @@ from typing import IO, Any
 
 import numpy as np
 
-__all__ = ["atomic_write", "save_npy", "save_npz", "write_json", "write_text"]
+__all__ = ["atomic_write", "file_mode", "save_npy", "save_npz", "write_json", "write_text"]
 
 
 def atomic_write(path: str | Path, write: Callable[[IO[bytes]], None]) -> Path:
@@ -26,6 +26,8 @@ def atomic_write(path: str | Path, write: Callable[[IO[bytes]], None]) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        # mkstemp makes 0600 files; give the result the mode open() would have
+        os.chmod(tmp, file_mode())
         with os.fdopen(fd, "wb") as f:
             write(f)
             f.flush()
@@ -38,6 +40,17 @@ def atomic_write(path: str | Path, write: Callable[[IO[bytes]], None]) -> Path:
             pass
         raise
     return path
+
+
+def file_mode() -> int:
+    """0o666 less the process umask: the mode open() would give a new file."""
+    try:  # Linux: read it without changing it (os.umask is process-wide)
+        with open("/proc/self/status") as f:
+            mask = next(int(ln.split()[1], 8) for ln in f if ln.startswith("Umask:"))
+    except (OSError, StopIteration, ValueError):
+        mask = os.umask(0)
+        os.umask(mask)
+    return 0o666 & ~mask
 
 
 def save_npy(path: str | Path, array: Any) -> Path:
