@@ -105,12 +105,38 @@ def test_interrupted_run_leaves_last_checkpoint_intact(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         experiments.run(irf="pi", batches=50, seed=0, out=tmp_path, save_every=10, progress=stop)
     files = sorted(p.name for p in tmp_path.iterdir())
-    assert len(files) == 2 and not any(f.endswith(".tmp") for f in files)  # no half-written file
-    part = experiments.load_result(tmp_path / files[0])
+    assert [f.rsplit(".", 1)[1] for f in files] == ["ckpt", "json", "npz"]  # no .tmp left
+    part = experiments.load_result(tmp_path / files[1])
     assert part.batches_done == 20 and not part.complete and len(part.r_ex) == 20
     full = experiments.run(irf="pi", batches=50, seed=0, out=tmp_path, save_every=10)
     np.testing.assert_array_equal(full.r_ex[:20], part.r_ex)
-    assert experiments.load_result(tmp_path / files[0]).complete
+    assert experiments.load_result(tmp_path / files[1]).complete
+    assert not (tmp_path / files[0]).exists()  # the checkpoint is gone once complete
+
+
+def test_resumed_run_is_bit_identical_to_an_uninterrupted_one(tmp_path):
+    kw = dict(irf="entropy", gamma=0.025, batches=60, seed=4, save_every=7)
+
+    def stop(done, total):
+        if done == 30:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        experiments.run(**kw, out=tmp_path / "a", progress=stop)
+    resumed = experiments.run(**kw, out=tmp_path / "a")
+    fresh = experiments.run(**kw, out=tmp_path / "b")
+    for name in ("r_ex", "r_in", "reward", "beta", "best_theta", "mu", "sigma"):
+        np.testing.assert_array_equal(getattr(resumed, name), getattr(fresh, name), err_msg=name)
+    # a complete record is returned as it is, not recomputed
+    again = experiments.run(**kw, out=tmp_path / "a", progress=stop)
+    np.testing.assert_array_equal(again.r_ex, fresh.r_ex)
+    # resume=False starts afresh (and is stopped again by the callback), but its
+    # checkpoints never replace the complete record that is there
+    with pytest.raises(KeyboardInterrupt):
+        experiments.run(**kw, out=tmp_path / "a", progress=stop, resume=False)
+    kept = experiments.load_result(next((tmp_path / "a").glob("*.json")))
+    assert kept.complete
+    np.testing.assert_array_equal(kept.r_ex, fresh.r_ex)
 
 
 @pytest.mark.parametrize(

@@ -32,6 +32,7 @@ import hashlib
 import inspect
 import json
 import math
+import pickle
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -41,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from .. import combiners, estimators, learners, tasks
-from .._io import save_npz, write_json
+from .._io import atomic_write, save_npz, write_json
 from .._validation import check_choice, check_int, check_real
 
 __all__ = ["RunResult", "run", "save_result", "load_result", "run_id", "IRFS", "PAPER_PGPE"]
@@ -177,6 +178,7 @@ def run(
     out: str | Path | None = None,
     save_every: int = 100,
     progress: bool | Callable[[int, int], None] = False,
+    resume: bool = True,
 ) -> RunResult:
     """Run ``batches`` learning batches and return the per-batch record.
 
@@ -199,6 +201,11 @@ def run(
     out : directory; if given, the record is written there (atomically, as
         ``<run_id>.npz`` + ``.json``) every ``save_every`` batches and at the end.
     progress : True for a tqdm progress bar, or a callable ``f(done, total)``.
+    resume : with ``out``, return a complete record of the same configuration
+        found there instead of recomputing it, and continue an interrupted run
+        from its last checkpoint (``<run_id>.ckpt``: the learner's state_dict,
+        the seed generator and the record so far); the result is bit-identical
+        to an uninterrupted run. ``False`` always starts afresh.
 
     Returns
     -------
@@ -248,13 +255,29 @@ def run(
     best_r_ex = -math.inf
     # task seeds: only used by tasks with a start perturbation
     seed_rng = np.random.default_rng([seed, 0x7A5C])
+    start, wall_before = 0, 0.0
+    keep_complete = False  # never overwrite a complete record with a partial one
+    if out_path is not None:
+        done = _load_complete(out_path, config)
+        if done is not None and resume:
+            return done
+        keep_complete = done is not None
+    if out_path is not None and resume:
+        ckpt = _load_checkpoint(out_path, config)
+        if ckpt is not None:
+            start, wall_before = ckpt["done"], ckpt["wall_time"]
+            for name, arr in (("r_ex", r_ex), ("r_in", r_in), ("reward", reward), ("beta", beta)):
+                arr[:start] = ckpt[name]
+            best_theta, best_r_ex = ckpt["best_theta"], ckpt["best_r_ex"]
+            opt.load_state_dict(ckpt["learner"])
+            seed_rng.bit_generator.state = ckpt["seed_rng"]
 
     bar = None
     callback = progress if callable(progress) else None
     if progress is True:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=batches, desc=run_id(config)[:40], unit="batch")
+        bar = tqdm(total=batches, initial=start, desc=run_id(config)[:40], unit="batch")
     t0 = time.perf_counter()
 
     def record(done: int) -> RunResult:
@@ -262,11 +285,23 @@ def run(
             r_ex=r_ex[:done].copy(), r_in=r_in[:done].copy(), reward=reward[:done].copy(),
             beta=beta[:done].copy(), best_theta=best_theta.copy(), best_r_ex=float(best_r_ex),
             mu=np.asarray(opt.mu), sigma=np.asarray(opt.sigma),
-            wall_time=time.perf_counter() - t0, config=config, batches_done=done,
+            wall_time=wall_before + time.perf_counter() - t0, config=config, batches_done=done,
         )  # fmt: skip
 
+    def checkpoint(done: int) -> None:
+        res = record(done)
+        if not keep_complete:
+            save_result(res, out_path)
+        state = {
+            "config": config, "done": done, "wall_time": res.wall_time,
+            "r_ex": res.r_ex, "r_in": res.r_in, "reward": res.reward, "beta": res.beta,
+            "best_theta": res.best_theta, "best_r_ex": res.best_r_ex,
+            "learner": opt.state_dict(), "seed_rng": seed_rng.bit_generator.state,
+        }  # fmt: skip
+        atomic_write(_ckpt_path(out_path), lambda f: pickle.dump(state, f, protocol=5))
+
     try:
-        for n in range(batches):
+        for n in range(start, batches):
             thetas = opt.ask()
             seeds = seed_rng.integers(0, 2**31 - 1, thetas.shape[0]).tolist()
             eps = the_task.evaluate_batch(thetas, seeds)
@@ -287,14 +322,37 @@ def run(
             if callback is not None:
                 callback(n + 1, batches)
             if out_path is not None and (n + 1) % save_every == 0 and n + 1 < batches:
-                save_result(record(n + 1), out_path)
+                checkpoint(n + 1)
     finally:
         if bar is not None:
             bar.close()
     res = record(batches)
     if out_path is not None:
         save_result(res, out_path)
+        _ckpt_path(out_path).unlink(missing_ok=True)
     return res
+
+
+def _ckpt_path(base: Path) -> Path:
+    return base.with_name(base.name + ".ckpt")
+
+
+def _load_complete(base: Path, config: dict[str, Any]) -> RunResult | None:
+    try:
+        res = load_result(base)
+    except (FileNotFoundError, ValueError, KeyError, OSError):
+        return None
+    return res if res.complete and res.config == config else None
+
+
+def _load_checkpoint(base: Path, config: dict[str, Any]) -> dict[str, Any] | None:
+    """The checkpoint of this configuration, if one is there (our own pickle)."""
+    path = _ckpt_path(base)
+    if not path.exists():
+        return None
+    with open(path, "rb") as f:
+        state = pickle.load(f)
+    return state if state.get("config") == config else None
 
 
 def save_result(res: RunResult, path: str | Path) -> Path:
