@@ -13,7 +13,7 @@ from scipy.special import digamma
 from infomotiv.estimators.base import _surrogate_orders
 from infomotiv.estimators.ksg import KSGEstimator
 
-from .test_ksg import _cheb, _quiet, _sample
+from .test_ksg import _cheb, _quiet, _sample, brute_ksg
 
 
 # -- brute-force O(N^2) reference of the documented formula ---------------------------
@@ -234,6 +234,22 @@ def test_null_is_cmi_of_the_same_surrogates():
     res = est.significance("te", src, tgt, n=10, method="block", block_size=20, seed=2)
     perms = _surrogate_orders(299, 10, "block", 20, 2)
     brute = [brute_cmi_terms(tgt[1:], src[:-1][p], tgt[:-1], 3).mean() for p in perms]
+    np.testing.assert_allclose(res.null, brute, atol=1e-10)
+
+
+@pytest.mark.parametrize("algorithm", [1, 2])
+def test_mi_and_pi_nulls_are_ksg_of_the_same_surrogates(algorithm):
+    X = _sample(3, 150, 2, "ties")
+    Y = X[:, :1] + _sample(4, 150, 1, "ties")
+    est = KSGEstimator(k=3, algorithm=algorithm, base="e")
+    res = _quiet(est.significance, "mi", X, Y, n=8, seed=3)
+    perms = _surrogate_orders(150, 8, "permutation", None, 3)
+    brute = [brute_ksg(X, Y[p], 3, algorithm) for p in perms]
+    np.testing.assert_allclose(res.null, brute, atol=1e-10)
+    s = np.cumsum(X, axis=0)
+    res = est.significance("pi", s, lag=2, n=8, seed=4)
+    perms = _surrogate_orders(148, 8, "permutation", None, 4)
+    brute = [brute_ksg(s[:-2], s[2:][p], 3, algorithm) for p in perms]
     np.testing.assert_allclose(res.null, brute, atol=1e-10)
 
 

@@ -453,16 +453,20 @@ def joint_knn(Z, k, dx, threads):
     to the k-th neighbour, the largest x- and y-distances ``epsx``, ``epsy``
     among the k neighbours (KSG algorithm 2) and, where eps == 0, the number of
     exact duplicates ``dups`` of the point (else 0)."""
-    n = Z.shape[0]
-    tree = build_tree(Z)
-    eps = np.empty(n)
-    epsx = np.empty(n)
-    epsy = np.empty(n)
-    dups = np.empty(n, np.int64)
     if threads <= 1:
-        _joint_range(tree, k, dx, 0, n, eps, epsx, epsy, dups)
-    else:
-        _joint_par(tree, k, dx, chunk_bounds(n, 8 * threads), eps, epsx, epsy, dups)
+        return joint_knn_serial(Z, k, dx)
+    n = Z.shape[0]
+    eps, epsx, epsy, dups = np.empty(n), np.empty(n), np.empty(n), np.empty(n, np.int64)
+    _joint_par(build_tree(Z), k, dx, chunk_bounds(n, 8 * threads), eps, epsx, epsy, dups)
+    return eps, epsx, epsy, dups
+
+
+@njit(cache=True)
+def joint_knn_serial(Z, k, dx):
+    """:func:`joint_knn` on one thread, callable from jitted code."""
+    n = Z.shape[0]
+    eps, epsx, epsy, dups = np.empty(n), np.empty(n), np.empty(n), np.empty(n, np.int64)
+    _joint_range(build_tree(Z), k, dx, 0, n, eps, epsx, epsy, dups)
     return eps, epsx, epsy, dups
 
 
@@ -629,40 +633,67 @@ def _tree_count_par(tree, radius, strict, chunks, out):
         _tree_count_range(tree, radius, strict, chunks[c], chunks[c + 1], out)
 
 
-def marginal_counts(X, radius, strict, threads):
-    """For each row i of X: #{j != i : ||x_j - x_i||_max < radius[i]} if strict,
-    else ``<=``; a zero radius always counts with ``<=`` (exact duplicates)."""
+@njit(cache=True)
+def _sorted_column(X, c):
+    """(order, values): argsort of column c of X and the column in that order."""
+    order = np.argsort(X[:, c])
+    xs = np.empty(X.shape[0])
+    for p in range(X.shape[0]):
+        xs[p] = X[order[p], c]
+    return order, xs
+
+
+@njit(cache=True)
+def _ranks2(X):
+    """Both columns of a two-column X sorted, with each row's rank in each."""
+    n = X.shape[0]
+    ox, xs = _sorted_column(X, 0)
+    oy, ys = _sorted_column(X, 1)
+    rx = np.empty(n, np.int64)
+    ry = np.empty(n, np.int64)
+    for p in range(n):
+        rx[ox[p]] = p
+        ry[oy[p]] = p
+    return ox, xs, rx, ys, ry
+
+
+@njit(cache=True)
+def marginal_counts_serial(X, radius, strict):
+    """:func:`marginal_counts` on one thread, callable from jitted code."""
     n = X.shape[0]
     out = np.empty(n, np.int64)
     if X.shape[1] == 1:
-        x = X[:, 0]
-        order = np.argsort(x)
-        xs = np.ascontiguousarray(x[order])
-        if threads <= 1:
-            _sorted_range(xs, order, radius, strict, 0, n, out)
-        else:
-            _sorted_par(xs, order, radius, strict, chunk_bounds(n, 8 * threads), out)
+        order, xs = _sorted_column(X, 0)
+        _sorted_range(xs, order, radius, strict, 0, n, out)
     elif X.shape[1] == 2:
-        ox = np.argsort(X[:, 0])
-        oy = np.argsort(X[:, 1])
-        xs = np.ascontiguousarray(X[ox, 0])
-        ys = np.ascontiguousarray(X[oy, 1])
-        rx = np.empty(n, np.int64)
-        ry = np.empty(n, np.int64)
-        rx[ox] = np.arange(n)
-        ry[oy] = np.arange(n)
+        ox, xs, rx, ys, ry = _ranks2(X)
         b = np.empty((n, 4), np.int64)
-        if threads <= 1:
-            _bounds2_range(xs, rx, ys, ry, radius, strict, 0, n, b)
-        else:
-            _bounds2_par(xs, rx, ys, ry, radius, strict, chunk_bounds(n, 8 * threads), b)
+        _bounds2_range(xs, rx, ys, ry, radius, strict, 0, n, b)
         _rank_box_counts(ox, ry, b, out)
     else:
-        tree = build_tree(X)
-        if threads <= 1:
-            _tree_count_range(tree, radius, strict, 0, n, out)
-        else:
-            _tree_count_par(tree, radius, strict, chunk_bounds(n, 8 * threads), out)
+        _tree_count_range(build_tree(X), radius, strict, 0, n, out)
+    return out
+
+
+def marginal_counts(X, radius, strict, threads):
+    """For each row i of X: #{j != i : ||x_j - x_i||_max < radius[i]} if strict,
+    else ``<=``; a zero radius always counts with ``<=`` (exact duplicates).
+    The counts are exact, so they do not depend on ``threads``."""
+    if threads <= 1:
+        return marginal_counts_serial(X, radius, strict)
+    n = X.shape[0]
+    out = np.empty(n, np.int64)
+    chunks = chunk_bounds(n, 8 * threads)
+    if X.shape[1] == 1:
+        order, xs = _sorted_column(X, 0)
+        _sorted_par(xs, order, radius, strict, chunks, out)
+    elif X.shape[1] == 2:
+        ox, xs, rx, ys, ry = _ranks2(X)
+        b = np.empty((n, 4), np.int64)
+        _bounds2_par(xs, rx, ys, ry, radius, strict, chunks, b)
+        _rank_box_counts(ox, ry, b, out)
+    else:
+        _tree_count_par(build_tree(X), radius, strict, chunks, out)
     return out
 
 
@@ -801,4 +832,73 @@ def cmi_local(k, eps, dups, nxz, nyz, nz):
     psi_k = digamma_int(k)
     for i in range(n):
         out[i] = _fp_term(psi_k, eps[i], dups[i], nxz[i], nyz[i], nz[i])
+    return out
+
+
+# -- surrogate null distributions ------------------------------------------------
+@njit(cache=True)
+def _columns(W, c0, c1, c2, c3):
+    """Contiguous copy of the columns c0..c1-1 and c2..c3-1 of W."""
+    n = W.shape[0]
+    out = np.empty((n, c1 - c0 + c3 - c2))
+    for i in range(n):
+        m = 0
+        for c in range(c0, c1):
+            out[i, m] = W[i, c]
+            m += 1
+        for c in range(c2, c3):
+            out[i, m] = W[i, c]
+            m += 1
+    return out
+
+
+@njit(cache=True)
+def surrogate_value(A, B, C, perm, k, algorithm):
+    """KSG I(A; B[perm]) if C has no columns, else Frenzel-Pompe I(A; B[perm] | C),
+    in nats, serially: the same kernels and sums as the estimator's own path."""
+    n = A.shape[0]
+    da, db, dc = A.shape[1], B.shape[1], C.shape[1]
+    W = np.empty((n, da + db + dc))
+    for i in range(n):
+        for c in range(da):
+            W[i, c] = A[i, c]
+        for c in range(db):
+            W[i, da + c] = B[perm[i], c]
+        for c in range(dc):
+            W[i, da + db + c] = C[i, c]
+    eps, epsx, epsy, dups = joint_knn_serial(W, k, da)
+    D = da + db + dc
+    if dc == 0:
+        if algorithm == 1:
+            nx = marginal_counts_serial(A, eps, True)
+            ny = marginal_counts_serial(_columns(W, da, D, D, D), eps, True)
+        else:
+            nx = marginal_counts_serial(A, epsx, False)
+            ny = marginal_counts_serial(_columns(W, da, D, D, D), epsy, False)
+        return ksg_sum(algorithm, k, eps, dups, nx, ny)
+    nxz = marginal_counts_serial(_columns(W, 0, da, da + db, D), eps, True)
+    nyz = marginal_counts_serial(_columns(W, da, D, D, D), eps, True)
+    nz = marginal_counts_serial(C, eps, True)
+    return cmi_sum(k, eps, dups, nxz, nyz, nz)
+
+
+@njit(cache=True)
+def _null_serial(A, B, C, perms, k, algorithm, out):
+    for r in range(perms.shape[0]):
+        out[r] = surrogate_value(A, B, C, perms[r], k, algorithm)
+
+
+@njit(cache=True, parallel=True)
+def _null_par(A, B, C, perms, k, algorithm, out):
+    for r in prange(perms.shape[0]):
+        out[r] = surrogate_value(A, B, C, perms[r], k, algorithm)
+
+
+def null_distribution(A, B, C, perms, k, algorithm, threads):
+    """surrogate_value for every row of ``perms``, one surrogate per thread at a
+    time (each computed serially, so the values do not depend on ``threads``)."""
+    out = np.empty(perms.shape[0])
+    if C is None:
+        C = np.empty((A.shape[0], 0))
+    (_null_serial if threads <= 1 else _null_par)(A, B, C, perms, k, algorithm, out)
     return out

@@ -298,8 +298,5 @@ class KSGEstimator(Estimator):
         return super()._prepare_test(measure, jittered, kw)
 
     def _null_distribution(self, A, B, C, perms: np.ndarray) -> np.ndarray:
-        out = np.empty(perms.shape[0])
-        for r, perm in enumerate(perms):
-            Bp = np.ascontiguousarray(B[perm])
-            out[r] = self._ksg(A, Bp) if C is None else self._cmi(A, Bp, C)
-        return out
+        # one jitted call; surrogates run in parallel (n_jobs), each serially
+        return self._run(K.null_distribution, A, B, C, perms, self._k, self._algorithm)

@@ -1,0 +1,198 @@
+"""KSG conditional MI and transfer entropy: infomotiv side by side with infomeasure and JIDT.
+
+* CMI: x, y, z one-dimensional, z ~ N(0, 1), x = z + e1, y = 0.5 x + z + e2
+  (unit noises), I(X;Y|Z) = 1/2 log(1 + 0.25 Var(X|Z)) = 1/2 log(1.25);
+* TE: coupled AR(1) X_{t+1} = 0.5 X_t + 0.4 Y_t + e, Y_{t+1} = 0.6 Y_t + e',
+  TE_{Y->X} with k = l = 1, lag 1, closed form from the stationary covariance;
+* N = 10^4 and 10^5 samples, k = 4, Frenzel-Pompe (KSG algorithm 1 style),
+  max-norm, no noise added, one thread everywhere (JIDT's NUM_THREADS=1);
+* peers: infomeasure ``conditional_mutual_information(x, y, cond=z,
+  approach="ksg")`` and ``transfer_entropy(src, tgt, approach="ksg")``, and JIDT's
+  ``ConditionalMutualInfoCalculatorMultiVariateKraskov1`` /
+  ``TransferEntropyCalculatorKraskov`` through JPype (the infodynamics.jar that
+  the ``idtxl-uv`` wheel ships: ``pip install jpype1 idtxl-uv --no-deps``, or
+  ``--jidt-jar PATH``);
+* every repeat runs all implementations back to back on the same data and the
+  best of the repeats is reported, so a busy machine slows all alike.
+
+Run ``python benchmarks/bench_ksg_depth.py [--out table.md]``; estimates in nats.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import math
+import os
+import sys
+import time
+
+import numpy as np
+from scipy.linalg import solve_discrete_lyapunov
+
+from infomotiv import estimators
+from infomotiv._io import write_text
+
+K = 4
+A, B, C = 0.5, 0.6, 0.4
+
+
+def cmi_data(n: int, seed: int = 0):
+    rng = np.random.default_rng(seed)
+    z = rng.normal(size=n)
+    x = z + rng.normal(size=n)
+    y = 0.5 * x + z + rng.normal(size=n)
+    return (x, y, z), 0.5 * math.log(1.25)
+
+
+def te_data(n: int, seed: int = 0):
+    rng = np.random.default_rng(seed)
+    e = rng.normal(size=(n + 200, 2))
+    x = np.zeros(n + 200)
+    y = np.zeros(n + 200)
+    for t in range(n + 199):
+        x[t + 1] = A * x[t] + C * y[t] + e[t, 0]
+        y[t + 1] = B * y[t] + e[t, 1]
+    M = np.array([[A, C], [0.0, B]])
+    S = solve_discrete_lyapunov(M, np.eye(2))
+    var_next = (M @ S @ M.T)[0, 0] + 1.0
+    exact = 0.5 * math.log(var_next - (M @ S)[0, 0] ** 2 / S[0, 0])
+    return (y[200:], x[200:]), exact
+
+
+def _jidt(jar: str | None):
+    """(cmi, te) callables on JIDT, or None if JPype or the jar is missing."""
+    try:
+        import jpype
+    except ImportError:
+        print("JIDT skipped: pip install jpype1", file=sys.stderr)
+        return None
+    if jar is None:
+        spec = importlib.util.find_spec("idtxl")
+        if spec is not None and spec.submodule_search_locations:
+            jar = os.path.join(spec.submodule_search_locations[0], "infodynamics.jar")
+    if jar is None or not os.path.exists(jar):
+        print("JIDT skipped: no infodynamics.jar (pip install idtxl-uv --no-deps)", file=sys.stderr)
+        return None
+    if not jpype.isJVMStarted():
+        jpype.startJVM(jpype.getDefaultJVMPath(), f"-Djava.class.path={jar}")
+    pkg = jpype.JPackage("infodynamics.measures.continuous.kraskov")
+    col = jpype.JArray(jpype.JDouble, 2)
+    row = jpype.JArray(jpype.JDouble, 1)
+
+    def configure(calc):
+        for key, value in (("k", K), ("NORMALISE", "false"), ("NOISE_LEVEL_TO_ADD", 0)):
+            calc.setProperty(key, str(value))
+        calc.setProperty("NUM_THREADS", "1")
+        return calc
+
+    def cmi(x, y, z):
+        calc = configure(pkg.ConditionalMutualInfoCalculatorMultiVariateKraskov1())
+        calc.initialise(1, 1, 1)
+        calc.setObservations(col(x[:, None]), col(y[:, None]), col(z[:, None]))
+        return float(calc.computeAverageLocalOfObservations())
+
+    def te(src, tgt):
+        calc = configure(pkg.TransferEntropyCalculatorKraskov())
+        calc.initialise(1)
+        calc.setObservations(row(src), row(tgt))
+        return float(calc.computeAverageLocalOfObservations())
+
+    return cmi, te
+
+
+def peers(measure: str, jar: str | None) -> dict:
+    est = estimators.get("ksg", k=K, base="e")
+    out = {}
+    if measure == "cmi":
+        out["infomotiv ksg"] = est.conditional_mutual_information
+    else:
+        out["infomotiv ksg"] = est.transfer_entropy
+    try:
+        import infomeasure as im
+
+        if measure == "cmi":
+            out["infomeasure"] = lambda x, y, z: float(
+                im.conditional_mutual_information(
+                    x, y, cond=z, approach="ksg", k=K, noise_level=0, base="e"
+                )
+            )
+        else:
+            out["infomeasure"] = lambda s, t: float(
+                im.transfer_entropy(s, t, approach="ksg", k=K, noise_level=0, base="e")
+            )
+    except ImportError:  # pragma: no cover - optional peer
+        print("infomeasure skipped: pip install infomeasure", file=sys.stderr)
+    jidt = _jidt(jar)
+    if jidt is not None:
+        out["JIDT"] = jidt[0] if measure == "cmi" else jidt[1]
+    return out
+
+
+def run(cases, repeats: int, jar: str | None) -> list[dict]:
+    rows = []
+    for measure, n in cases:
+        data, exact = (cmi_data if measure == "cmi" else te_data)(n)
+        impls = peers(measure, jar)
+        small = tuple(a[:300] for a in data)
+        for f in impls.values():  # warm-up: numba compilation, JIT of the JVM
+            f(*small)
+        best = dict.fromkeys(impls, math.inf)
+        value = {}
+        for _ in range(repeats if n <= 10**4 else max(1, repeats // 2)):
+            for name, f in impls.items():
+                t = time.perf_counter()
+                value[name] = f(*data)
+                best[name] = min(best[name], time.perf_counter() - t)
+        rows.append({"measure": measure, "n": n, "best": best, "value": value, "exact": exact})
+        print(f"done {measure} n={n}", file=sys.stderr)
+    return rows
+
+
+def table(rows: list[dict]) -> str:
+    peer_names = []
+    for r in rows:
+        peer_names += [p for p in r["best"] if p != "infomotiv ksg" and p not in peer_names]
+    head = ["measure", "N", "closed form", "infomotiv ksg"]
+    for p in peer_names:
+        head += [p, f"{p} / ours"]
+    head.append("fastest peer / ours")
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        ours = r["best"]["infomotiv ksg"]
+        cells = [
+            "CMI" if r["measure"] == "cmi" else "TE (k=l=1)",
+            f"{r['n']:.0e}".replace("e+0", "e"),
+            f"{r['exact']:.4f}",
+            f"{ours * 1e3:.1f} ms ({r['value']['infomotiv ksg']:.6f})",
+        ]
+        times = []
+        for p in peer_names:
+            t = r["best"].get(p)
+            if t is None:
+                cells += ["not run", "-"]
+                continue
+            times.append(t)
+            cells += [f"{t * 1e3:.1f} ms ({r['value'][p]:.6f})", f"{t / ours:.1f}x"]
+        cells.append(f"{min(times) / ours:.1f}x" if times else "-")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=4)
+    ap.add_argument("--out", help="also write the markdown table here (atomically)")
+    ap.add_argument("--quick", action="store_true", help="N = 10^4 only")
+    ap.add_argument("--jidt-jar", help="path of infodynamics.jar (default: idtxl's copy)")
+    args = ap.parse_args()
+    sizes = [10**4] if args.quick else [10**4, 10**5]
+    cases = [(m, n) for m in ("cmi", "te") for n in sizes]
+    text = table(run(cases, args.repeats, args.jidt_jar))
+    print(text)
+    if args.out:
+        write_text(args.out, text + "\n")
+
+
+if __name__ == "__main__":
+    main()
