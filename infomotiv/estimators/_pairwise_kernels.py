@@ -15,32 +15,24 @@ from numba import njit
 
 from ._binned_kernels import (
     _CODE_LIMIT,
-    _bin_index,
     _mi_of_dense_table,
+    column_codes,
     column_ranges,
     dense_limit,
     entropy_of_codes,
     mi_of_codes,
 )
 
-__all__ = ["column_codes", "column_ranges", "pairwise_entropy", "pairwise_mi", "pairwise_pi"]
+__all__ = ["column_ranges", "pairwise_entropy", "pairwise_mi", "pairwise_pi"]
 
 
 @njit(cache=True)
-def column_codes(X, lo, hi, b):
-    """Bin index of every entry of X (n, d), as a (d, n) array; column j has
-    edges lo[j], hi[j] and ``b`` bins (binning rule of the binned estimator)."""
-    n, d = X.shape
-    C = np.empty((d, n), np.int64)
-    bb = np.int64(b)
-    bm = bb - 1.0
-    for j in range(d):
-        span = hi[j] - lo[j]
-        w = bb / span if span > 0 else 0.0
-        l0 = lo[j]
-        for i in range(n):
-            C[j, i] = _bin_index(X[i, j], l0, w, bm)
-    return C
+def _code_rows(X, lo, hi, b):
+    """Bin index of every entry of X (n, d) by the binned estimator's
+    :func:`~infomotiv.estimators._binned_kernels.column_codes` (``b`` bins per
+    column, edges lo[j], hi[j]), as a (d, n) array: a pair reads two rows."""
+    codes, _ = column_codes(X, lo, hi, np.full(X.shape[1], np.int64(b)))
+    return np.ascontiguousarray(codes.T)
 
 
 @njit(cache=True)
@@ -51,7 +43,7 @@ def _pair(C, k, l, b):
 @njit(cache=True)
 def pairwise_entropy(X, pairs, lo, hi, b):
     """sum over pairs (k, l) of the plug-in H(X_k, X_l), in nats."""
-    C = column_codes(X, lo, hi, b)
+    C = _code_rows(X, lo, hi, b)
     bb = np.int64(b)
     s = 0.0
     for u in range(pairs.shape[0]):
@@ -62,8 +54,8 @@ def pairwise_entropy(X, pairs, lo, hi, b):
 @njit(cache=True)
 def pairwise_mi(X, Y, pairs, xlo, xhi, bx, ylo, yhi, by):
     """sum over pairs of the plug-in I((X_k, X_l) ; (Y_k, Y_l)), in nats."""
-    CX = column_codes(X, xlo, xhi, bx)
-    CY = column_codes(Y, ylo, yhi, by)
+    CX = _code_rows(X, xlo, xhi, bx)
+    CY = _code_rows(Y, ylo, yhi, by)
     kx = np.int64(bx)
     ky = np.int64(by)
     s = 0.0
@@ -87,7 +79,7 @@ def pairwise_pi(S, pairs, lo, hi, b, lag):
     """
     T = S.shape[0]
     n = T - lag
-    C = column_codes(S, lo, hi, b)
+    C = _code_rows(S, lo, hi, b)
     bb = np.int64(b)
     K = bb * bb
     lg = 0
