@@ -281,6 +281,11 @@ from .experiments.cli_run import run_command  # noqa: E402  (cart-pole issue: `i
 
 main.add_command(run_command)
 
+from .experiments.cli_sweep import plot_command, sweep_command  # noqa: E402
+
+main.add_command(sweep_command)
+main.add_command(plot_command)
+
 
 if __name__ == "__main__":  # pragma: no cover
     main()

@@ -1,10 +1,17 @@
-"""Experiments: one learning run (:func:`run`) and its record on disk.
+"""Experiments: one learning run (:func:`run`), sweeps of many (:func:`sweep`,
+on an engine of :mod:`.engines`), their records on disk and their plots.
 
 >>> from infomotiv import experiments
 >>> res = experiments.run(task="cartpole-swingup", irf="pi", gamma=0.0125,
 ...                       batches=10, seed=0)                  # doctest: +SKIP
 """
 
+from . import engines
+from .plot import plot_results
 from .run import IRFS, PAPER_PGPE, RunResult, load_result, run, run_id, save_result
+from .sweep import grid, load_sweep, sweep
 
-__all__ = ["run", "RunResult", "save_result", "load_result", "run_id", "IRFS", "PAPER_PGPE"]
+__all__ = [
+    "run", "RunResult", "save_result", "load_result", "run_id", "IRFS", "PAPER_PGPE",
+    "sweep", "grid", "load_sweep", "plot_results", "engines",
+]  # fmt: skip

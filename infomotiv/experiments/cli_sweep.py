@@ -1,0 +1,110 @@
+"""``infomotiv sweep`` and ``infomotiv plot``: thin layers over :func:`sweep` and
+:func:`plot_results`.
+
+``infomotiv sweep cartpole-swingup --irf pi --irf entropy --gamma 0 --gamma 0.0125
+--seeds 10 --batches 2000 --out results/B`` runs the grid (resumable: rerun the
+same command after an interruption) and ``infomotiv plot results/B --out B.png``
+draws its learning curves.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from .cli_run import _params
+
+__all__ = ["sweep_command", "plot_command"]
+
+
+@click.command("sweep")
+@click.argument("task")
+@click.option(
+    "--irf",
+    "irfs",
+    type=click.Choice(["pi", "entropy", "none"]),
+    multiple=True,
+    help="Intrinsic reward (repeatable); default pi and entropy.",
+)
+@click.option("--gamma", "gammas", type=float, multiple=True, help="IRF weight (repeatable).")
+@click.option("--seeds", type=int, default=10, show_default=True, help="Seeds 0..N-1.")
+@click.option("--batches", type=int, default=10000, show_default=True, help="Batches per run.")
+@click.option(
+    "--out", type=click.Path(file_okay=False, path_type=Path), default=Path("results"),
+    show_default=True, help="Directory of the runs' records.",
+)  # fmt: skip
+@click.option("--engine", default="joblib", show_default=True, help="serial, joblib or dask.")
+@click.option("--jobs", type=int, help="Processes for the joblib engine (default: all cores).")
+@click.option("--learner", default="pgpe", show_default=True)
+@click.option("--estimator", default="binned", show_default=True)
+@click.option("--combiner", default="linear", show_default=True)
+@click.option("--task-param", "task_params", multiple=True, metavar="NAME=VALUE")
+@click.option("--learner-param", "learner_params", multiple=True, metavar="NAME=VALUE")
+@click.option("--estimator-param", "estimator_params", multiple=True, metavar="NAME=VALUE")
+@click.option("--combiner-param", "combiner_params", multiple=True, metavar="NAME=VALUE")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def sweep_command(
+    task, irfs, gammas, seeds, batches, out, engine, jobs, learner, estimator, combiner,
+    task_params, learner_params, estimator_params, combiner_params, quiet,
+) -> None:  # fmt: skip
+    """Run TASK over IRFs x gammas x seeds; every run is written to --out."""
+    from ..registry import PluginLoadError, UnknownNameError
+    from .sweep import sweep
+
+    irf_values = [None if i == "none" else i for i in (irfs or ("pi", "entropy"))]
+    gamma_values = list(gammas or (0.0, 0.0125, 0.025, 0.0375, 0.05))
+    if seeds < 1:
+        raise click.ClickException(f"--seeds must be >= 1, got {seeds}")
+    configs = [
+        {"task": task, "irf": irf, "gamma": g, "seed": s, "batches": batches,
+         "learner": learner, "estimator": estimator, "combiner": combiner,
+         "task_params": _params(task_params, "--task-param"),
+         "learner_params": _params(learner_params, "--learner-param"),
+         "estimator_params": _params(estimator_params, "--estimator-param"),
+         "combiner_params": _params(combiner_params, "--combiner-param")}
+        for irf in irf_values for g in gamma_values for s in range(seeds)
+        if not (irf is None and g != 0.0)
+    ]  # fmt: skip
+    if not configs:
+        raise click.ClickException("no runs: --irf none only goes with --gamma 0")
+    try:
+        results = sweep(out, configs=configs, engine=engine, n_jobs=jobs, progress=not quiet)
+    except UnknownNameError as exc:
+        raise click.ClickException(str(exc)) from None
+    except (ValueError, TypeError, ImportError, PluginLoadError, OSError) as exc:
+        raise click.ClickException(str(exc).splitlines()[0]) from None
+    wall = sum(r.wall_time for r in results)
+    click.echo(f"{out}: {len(results)} runs complete ({wall:.1f} s of run time)")
+
+
+@click.command("plot")
+@click.argument("results", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.option(
+    "--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+    help="Image file (.png, .pdf, .svg); default RESULTS/curves.png.",
+)  # fmt: skip
+@click.option(
+    "--metric", "metrics", multiple=True,
+    type=click.Choice(["r_ex", "r_in", "reward", "beta"]),
+    help="Panels (repeatable); default r_ex and r_in.",
+)  # fmt: skip
+@click.option("--by", default="irf,gamma", show_default=True, help="Config keys to group by.")
+@click.option("--smooth", type=int, default=50, show_default=True, help="Moving-average window.")
+@click.option("--title", default=None)
+def plot_command(results, out, metrics, by, smooth, title) -> None:
+    """Plot the learning curves of the complete runs in RESULTS."""
+    from .plot import plot_results
+    from .sweep import load_sweep
+
+    runs = load_sweep(results)
+    if not runs:
+        raise click.ClickException(f"no complete run records in {results}")
+    out = out or results / "curves.png"
+    keys = tuple(k.strip() for k in by.split(",") if k.strip())
+    try:
+        plot_results(runs, out=out, metrics=metrics or ("r_ex", "r_in"), by=keys,
+                     smooth=max(1, smooth), title=title)  # fmt: skip
+    except (ValueError, OSError) as exc:
+        raise click.ClickException(str(exc).splitlines()[0]) from None
+    click.echo(f"{out}: {len(runs)} runs")
