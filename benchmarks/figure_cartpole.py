@@ -3,10 +3,11 @@
 For irf in {pi, entropy} and gamma in {0, 1.25, 2.5, 3.75, 5} % (gamma = 0
 learns from R_ex alone; its R_in is only logged), ``--seeds`` runs of
 ``--batches`` PGPE batches each, with the paper's PGPE settings, through
-:func:`infomotiv.experiments.run`. Runs are spread over processes with joblib;
-each run's record is written to ``--out`` (``<run_id>.npz/.json``,
-content-addressed) and runs already there are loaded instead of recomputed,
-so an interrupted sweep resumes.
+:func:`infomotiv.experiments.run`. The runs are one
+:func:`infomotiv.experiments.sweep` (joblib processes); each run's record is
+written to ``--out`` (``<run_id>.npz/.json``, content-addressed) and runs
+already there are loaded instead of recomputed, so an interrupted sweep
+resumes.
 
 Writes a PNG (mean R_ex and R_in over seeds per batch, smoothed, with the
 inter-quartile range shaded) and prints a markdown table of R_ex at a few
@@ -35,27 +36,7 @@ def settings() -> list[tuple[str, float]]:
     return [(irf, g) for irf in ("pi", "entropy") for g in GAMMAS]
 
 
-def one(irf, gamma, seed, batches, angle_input, out):
-    kw = dict(
-        irf=irf, gamma=gamma, batches=batches, seed=seed,
-        task_params={"controller": "B", "angle_input": angle_input},
-    )  # fmt: skip
-    for js in Path(out).glob(f"cartpole-swingup-{irf or 'none'}-gamma{gamma:g}-seed{seed}-*.json"):
-        done = experiments.load_result(js)
-        if done.complete and done.config["batches"] == batches:
-            return irf, gamma, seed, done.r_ex, done.r_in
-    res = experiments.run(**kw, out=out, save_every=batches)
-    return irf, gamma, seed, res.r_ex, res.r_in
-
-
-def smooth(y: np.ndarray, w: int) -> np.ndarray:
-    k = np.ones(w) / w
-    return np.convolve(np.pad(y, (w // 2, w - 1 - w // 2), mode="edge"), k, mode="valid")
-
-
 def main() -> None:
-    from joblib import Parallel, delayed
-
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--batches", type=int, default=2000)
@@ -66,16 +47,15 @@ def main() -> None:
     args = ap.parse_args()
     out = Path(args.out) / args.angle_input
     t0 = time.perf_counter()
-    jobs = [
-        delayed(one)(irf, g, s, args.batches, args.angle_input, out)
+    configs = [
+        {"irf": irf, "gamma": g, "seed": s, "batches": args.batches, "save_every": args.batches,
+         "task_params": {"controller": "B", "angle_input": args.angle_input}}
         for irf, g in settings()
         for s in range(args.seeds)
-    ]
-    rows = Parallel(n_jobs=args.jobs)(jobs)
+    ]  # fmt: skip
+    results = experiments.sweep(out, configs=configs, n_jobs=args.jobs)
     wall = time.perf_counter() - t0
-    curves: dict[tuple, list] = {}
-    for irf, g, _, r_ex, r_in in rows:
-        curves.setdefault((irf, g), []).append((r_ex, r_in))
+    curves = experiments.plot.group_results(results, ("irf", "gamma"))
 
     marks = [b for b in (100, 500, 1000, 2000, 5000) if b < args.batches] + [args.batches]
     print(f"controller B, angle_input={args.angle_input}, {args.seeds} seeds x "
@@ -85,7 +65,7 @@ def main() -> None:
     print(f"| IRF | gamma | {head} | median @ {args.batches} | seeds with a batch mean > 1000 |")
     print("|---|---|" + "---|" * len(marks) + "---|---|")
     for (irf, g), runs in curves.items():
-        ex = np.array([r[0] for r in runs])
+        ex = np.array([r.r_ex for r in runs])
         w = max(1, args.batches // 20)
         cells = []
         for b in marks:
@@ -107,11 +87,10 @@ def main() -> None:
         for col, irf in enumerate(("pi", "entropy")):
             for g in GAMMAS:
                 runs = curves[(irf, g)]
-                for row, idx in enumerate((0, 1)):
-                    y = np.array([smooth(r[idx], w) for r in runs])
+                for row, metric in enumerate(("r_ex", "r_in")):
+                    mean, q1, q3 = experiments.plot.curves(runs, metric, smooth=w)
                     ax = axes[row, col]
-                    (line,) = ax.plot(x, y.mean(axis=0), label=f"gamma = {100 * g:g} %")
-                    q1, q3 = np.percentile(y, [25, 75], axis=0)
+                    (line,) = ax.plot(x, mean, label=f"gamma = {100 * g:g} %")
                     ax.fill_between(x, q1, q3, color=line.get_color(), alpha=0.12)
             axes[0, col].set_title(f"IRF = {'PI' if irf == 'pi' else 'entropy'}")
             axes[0, col].set_ylabel("R_ex (mean over seeds)")
