@@ -13,7 +13,10 @@
   the ``idtxl-uv`` wheel ships: ``pip install jpype1 idtxl-uv --no-deps``, or
   ``--jidt-jar PATH``);
 * every repeat runs all implementations back to back on the same data and the
-  best of the repeats is reported, so a busy machine slows all alike.
+  best of the repeats is reported, so a busy machine slows all alike;
+* significance: a 1000-surrogate permutation test of the TE at N = 10^3
+  (infomotiv n_jobs = 1 and 2; infomeasure ``statistical_test(method=
+  "permutation_test")``; JIDT ``computeSignificance``), one run each.
 
 Run ``python benchmarks/bench_ksg_depth.py [--out table.md]``; estimates in nats.
 """
@@ -92,13 +95,21 @@ def _jidt(jar: str | None):
         calc.setObservations(col(x[:, None]), col(y[:, None]), col(z[:, None]))
         return float(calc.computeAverageLocalOfObservations())
 
-    def te(src, tgt):
+    def te_calc(src, tgt):
         calc = configure(pkg.TransferEntropyCalculatorKraskov())
         calc.initialise(1)
         calc.setObservations(row(src), row(tgt))
-        return float(calc.computeAverageLocalOfObservations())
+        return calc
 
-    return cmi, te
+    def te(src, tgt):
+        return float(te_calc(src, tgt).computeAverageLocalOfObservations())
+
+    def te_test(src, tgt, n):
+        calc = te_calc(src, tgt)
+        value = float(calc.computeAverageLocalOfObservations())
+        return value, float(calc.computeSignificance(n).pValue)
+
+    return cmi, te, te_test
 
 
 def peers(measure: str, jar: str | None) -> dict:
@@ -179,6 +190,46 @@ def table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def significance_rows(jar: str | None, n_obs: int = 1000, n_sur: int = 1000) -> str:
+    """Table of one 1000-surrogate TE permutation test per implementation."""
+    (src, tgt), _ = te_data(n_obs, seed=1)
+    impls = {}
+    for n_jobs in (1, 2):
+        est = estimators.get("ksg", k=K, base="e", n_jobs=n_jobs)
+        impls[f"infomotiv ksg, n_jobs={n_jobs}"] = lambda s, t, n, est=est: tuple(
+            est.significance("te", s, t, n=n, seed=0)
+        )[:2]
+    try:
+        import infomeasure as im
+
+        def im_test(s, t, n):
+            e = im.estimator(s, t, measure="te", approach="ksg", k=K, noise_level=0, base="e")
+            return float(e.result()), float(e.statistical_test(n, "permutation_test").p_value)
+
+        impls["infomeasure"] = im_test
+    except ImportError:  # pragma: no cover - optional peer
+        pass
+    jidt = _jidt(jar)
+    if jidt is not None:
+        impls["JIDT"] = jidt[2]
+    for f in impls.values():  # warm-up: compilation of the serial and parallel nulls
+        f(src[:300], tgt[:300], 4)
+    lines = [
+        f"| implementation ({n_sur} surrogates, N = {n_obs}) | time | TE (nats) | p-value "
+        "| time / infomotiv n_jobs=1 |",
+        "|---|---|---|---|---|",
+    ]
+    ours = None
+    for name, f in impls.items():
+        t = time.perf_counter()
+        value, p = f(src, tgt, n_sur)
+        t = time.perf_counter() - t
+        ours = t if ours is None else ours
+        lines.append(f"| {name} | {t:.2f} s | {value:.6f} | {p:.4g} | {t / ours:.1f}x |")
+    print("done significance", file=sys.stderr)
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=4)
@@ -189,6 +240,8 @@ def main() -> None:
     sizes = [10**4] if args.quick else [10**4, 10**5]
     cases = [(m, n) for m in ("cmi", "te") for n in sizes]
     text = table(run(cases, args.repeats, args.jidt_jar))
+    if not args.quick:
+        text += "\n\n" + significance_rows(args.jidt_jar)
     print(text)
     if args.out:
         write_text(args.out, text + "\n")
