@@ -15,7 +15,8 @@
 * every repeat runs all implementations back to back on the same data and the
   best of the repeats is reported, so a busy machine slows all alike;
 * significance: a 1000-surrogate permutation test of the TE at N = 10^3
-  (infomotiv n_jobs = 1 and 2; infomeasure ``statistical_test(method=
+  (infomotiv n_jobs = 1 and 2, and the base class's Python loop over
+  surrogates on the same estimator; infomeasure ``statistical_test(method=
   "permutation_test")``; JIDT ``computeSignificance``), one run each.
 
 Run ``python benchmarks/bench_ksg_depth.py [--out table.md]``; estimates in nats.
@@ -29,12 +30,14 @@ import math
 import os
 import sys
 import time
+from functools import partial
 
 import numpy as np
 from scipy.linalg import solve_discrete_lyapunov
 
 from infomotiv import estimators
 from infomotiv._io import write_text
+from infomotiv.estimators.base import Estimator, _surrogate_orders
 
 K = 4
 A, B, C = 0.5, 0.6, 0.4
@@ -190,6 +193,16 @@ def table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def _loop_test(est, s, t, n):
+    """The base class's generic Python loop over surrogates on the same estimator."""
+    kw = {"k": 1, "l": 1, "lag": 1}
+    A, B, C, rows = est._prepare_test("transfer_entropy", (s[:, None], t[:, None]), kw)
+    perms = _surrogate_orders(rows, n, "permutation", None, 0)
+    null = Estimator._null_distribution(est, A, B, C, perms)
+    value = est.transfer_entropy(s, t)
+    return value, (1 + int(np.count_nonzero(null >= value - 1e-12))) / (n + 1)
+
+
 def significance_rows(jar: str | None, n_obs: int = 1000, n_sur: int = 1000) -> str:
     """Table of one 1000-surrogate TE permutation test per implementation."""
     (src, tgt), _ = te_data(n_obs, seed=1)
@@ -199,6 +212,10 @@ def significance_rows(jar: str | None, n_obs: int = 1000, n_sur: int = 1000) -> 
         impls[f"infomotiv ksg, n_jobs={n_jobs}"] = lambda s, t, n, est=est: tuple(
             est.significance("te", s, t, n=n, seed=0)
         )[:2]
+
+    for n_jobs in (1, 2):
+        est = estimators.get("ksg", k=K, base="e", n_jobs=n_jobs)
+        impls[f"infomotiv ksg, n_jobs={n_jobs}, Python loop"] = partial(_loop_test, est)
     try:
         import infomeasure as im
 
