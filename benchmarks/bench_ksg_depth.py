@@ -31,13 +31,17 @@ import os
 import sys
 import time
 from functools import partial
+from pathlib import Path
 
 import numpy as np
-from scipy.linalg import solve_discrete_lyapunov
 
 from infomotiv import estimators
 from infomotiv._io import write_text
 from infomotiv.estimators.base import Estimator, _surrogate_orders
+
+# the AR reference is shared with the tests (tests/reference_ar.py)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from tests.reference_ar import ar_transfer_entropy, coupled_ar  # noqa: E402
 
 K = 4
 A, B, C = 0.5, 0.6, 0.4
@@ -52,18 +56,7 @@ def cmi_data(n: int, seed: int = 0):
 
 
 def te_data(n: int, seed: int = 0):
-    rng = np.random.default_rng(seed)
-    e = rng.normal(size=(n + 200, 2))
-    x = np.zeros(n + 200)
-    y = np.zeros(n + 200)
-    for t in range(n + 199):
-        x[t + 1] = A * x[t] + C * y[t] + e[t, 0]
-        y[t + 1] = B * y[t] + e[t, 1]
-    M = np.array([[A, C], [0.0, B]])
-    S = solve_discrete_lyapunov(M, np.eye(2))
-    var_next = (M @ S @ M.T)[0, 0] + 1.0
-    exact = 0.5 * math.log(var_next - (M @ S)[0, 0] ** 2 / S[0, 0])
-    return (y[200:], x[200:]), exact
+    return coupled_ar(n, A, B, C, seed), ar_transfer_entropy(A, B, C)
 
 
 def _jidt(jar: str | None):

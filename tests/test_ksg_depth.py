@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.linalg import solve_discrete_lyapunov
 from scipy.special import digamma
 
 from infomotiv.estimators.base import _surrogate_orders
 from infomotiv.estimators.ksg import KSGEstimator
 
+from .reference_ar import ar_transfer_entropy, coupled_ar
 from .test_ksg import _cheb, _quiet, _sample, brute_ksg
 
 
@@ -88,7 +88,7 @@ def test_local_values_average_to_the_estimates():
     loc = est.local_conditional_mutual_information(X, Y, Z)
     assert loc.shape == (400,)
     assert loc.mean() == pytest.approx(est.conditional_mutual_information(X, Y, Z), abs=1e-12)
-    src, tgt = _coupled_ar(400, 0.5, 0.6, 0.4, seed=4)
+    src, tgt = coupled_ar(400, 0.5, 0.6, 0.4, seed=4)
     lte = est.local_transfer_entropy(src, tgt, k=2, l=2, lag=1)
     assert lte.shape == (400 - 2,)
     assert lte.mean() == pytest.approx(est.transfer_entropy(src, tgt, k=2, l=2), abs=1e-12)
@@ -169,33 +169,11 @@ def test_cmi_matches_gaussian_closed_form(seed, dx, dy, dz):
     assert abs(got - exact) < TOL_CMI + 0.1 * exact
 
 
-def _coupled_ar(T: int, a: float, b: float, c: float, seed: int):
-    """X_{t+1} = a X_t + c Y_t + e, Y_{t+1} = b Y_t + e' (unit noises): source Y, target X."""
-    rng = np.random.default_rng(seed)
-    e = rng.normal(size=(T + 200, 2))
-    x = np.zeros(T + 200)
-    y = np.zeros(T + 200)
-    for t in range(T + 199):
-        x[t + 1] = a * x[t] + c * y[t] + e[t, 0]
-        y[t + 1] = b * y[t] + e[t, 1]
-    return y[200:], x[200:]
-
-
-def ar_te(a: float, b: float, c: float) -> float:
-    """TE_{Y->X} (k = l = 1) = 1/2 log(Var(X'|X) / Var(X'|X,Y)) from the stationary
-    covariance S = M S M^T + I of (X, Y); Var(X'|X,Y) is the unit noise."""
-    M = np.array([[a, c], [0.0, b]])
-    S = solve_discrete_lyapunov(M, np.eye(2))
-    var_next = (M @ S @ M.T)[0, 0] + 1.0
-    cov_next_x = (M @ S)[0, 0]
-    return 0.5 * np.log(var_next - cov_next_x**2 / S[0, 0])
-
-
 @pytest.mark.parametrize("a, b, c", [(0.5, 0.6, 0.4), (0.3, 0.8, 0.8), (-0.4, 0.2, 0.6)])
 def test_te_of_coupled_ar_processes(a, b, c):
-    src, tgt = _coupled_ar(20000, a, b, c, seed=int(10 * (a + b + c)) % 97)
+    src, tgt = coupled_ar(20000, a, b, c, seed=int(10 * (a + b + c)) % 97)
     est = KSGEstimator(k=4, base="e")
-    exact = ar_te(a, b, c)
+    exact = ar_transfer_entropy(a, b, c)
     assert exact > 0.05
     assert est.transfer_entropy(src, tgt) == pytest.approx(exact, abs=TOL_TE)
     # Y_{t+1} depends on its own past only: no transfer from X to Y
@@ -218,7 +196,7 @@ def test_significance_detects_dependence_and_not_independence():
             ).p_value
         )
     assert 0.25 < np.mean(ps) < 0.75  # p is ~uniform under conditional independence
-    src, tgt = _coupled_ar(600, 0.5, 0.6, 0.4, seed=3)
+    src, tgt = coupled_ar(600, 0.5, 0.6, 0.4, seed=3)
     assert est.significance("te", src, tgt, n=99).p_value == pytest.approx(1 / 100)
     assert est.significance("te", tgt, src, n=99).p_value > 0.05
 
@@ -230,7 +208,7 @@ def test_null_is_cmi_of_the_same_surrogates():
     perms = _surrogate_orders(200, 15, "permutation", None, 7)
     brute = [brute_cmi_terms(X, Y[p], Z, 3).mean() for p in perms]
     np.testing.assert_allclose(res.null, brute, atol=1e-10)
-    src, tgt = _coupled_ar(300, 0.5, 0.6, 0.4, seed=5)
+    src, tgt = coupled_ar(300, 0.5, 0.6, 0.4, seed=5)
     res = est.significance("te", src, tgt, n=10, method="block", block_size=20, seed=2)
     perms = _surrogate_orders(299, 10, "block", 20, 2)
     brute = [brute_cmi_terms(tgt[1:], src[:-1][p], tgt[:-1], 3).mean() for p in perms]
@@ -254,7 +232,7 @@ def test_mi_and_pi_nulls_are_ksg_of_the_same_surrogates(algorithm):
 
 
 def test_null_does_not_depend_on_thread_count():
-    src, tgt = _coupled_ar(800, 0.5, 0.6, 0.4, seed=6)
+    src, tgt = coupled_ar(800, 0.5, 0.6, 0.4, seed=6)
     before = numba.get_num_threads()
     nulls = []
     try:

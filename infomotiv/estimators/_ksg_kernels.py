@@ -815,13 +815,13 @@ def _fp_term(psi_k, e, m, nxz, nyz, nz):
 
 @njit(cache=True)
 def cmi_sum(k, eps, dups, nxz, nyz, nz):
-    """Frenzel-Pompe I(X;Y|Z) in nats: psi(k) - <psi(n_xz+1) + psi(n_yz+1) - psi(n_z+1)>."""
-    n = eps.shape[0]
+    """Frenzel-Pompe I(X;Y|Z) in nats, psi(k) - <psi(n_xz+1) + psi(n_yz+1) -
+    psi(n_z+1)>: the serial mean of the per-point terms of cmi_local."""
+    terms = cmi_local(k, eps, dups, nxz, nyz, nz)
     s = 0.0
-    psi_k = digamma_int(k)
-    for i in range(n):
-        s += _fp_term(psi_k, eps[i], dups[i], nxz[i], nyz[i], nz[i])
-    return s / n
+    for v in terms:
+        s += v
+    return s / terms.shape[0]
 
 
 @njit(cache=True)
