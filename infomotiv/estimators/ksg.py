@@ -20,8 +20,19 @@ r_i the distance from x_i to its k-th neighbour in the d-dimensional space:
       H = psi(N) - psi(k) + d < log(2 r_i) >
 
 Predictive information is I(S_t ; S_{t+lag}) by algorithm 1 or 2 on the pairs
-(S_t, S_{t+lag}) (paper, Eq. 2, lag = 1). All values are differential, in the
-unit of ``base``: they may be negative.
+(S_t, S_{t+lag}) (paper, Eq. 2, lag = 1).
+
+Conditional mutual information (Frenzel & Pompe 2007, "Partial mutual
+information for coupling analysis of multivariate time series", Phys. Rev.
+Lett. 99, 204101), with eps_i the distance from w_i = (x_i, y_i, z_i) to its
+k-th neighbour in the joint space and n_xz(i), n_yz(i), n_z(i) the numbers of
+other points strictly within eps_i in the (x, z), (y, z) and z spaces:
+
+      I(X;Y|Z) = psi(k) - < psi(n_xz + 1) + psi(n_yz + 1) - psi(n_z + 1) >
+
+Transfer entropy (Schreiber 2000) is this CMI of (target future, source
+history, target history). All values are differential, in the unit of
+``base``: they may be negative.
 """
 
 from __future__ import annotations
@@ -83,6 +94,7 @@ class KSGEstimator(Estimator):
         result does not depend on it: every point's neighbours are found by
         the same serial code and summed in a fixed order. One thread is the
         default because on a small, shared machine threads do not pay.
+        Surrogate tests (``significance``) run whole surrogates per thread.
 
     Notes
     -----
@@ -119,6 +131,19 @@ class KSGEstimator(Estimator):
       k_i = m + 1 for m copies, and psi(k_i) replaces psi(k) in its term.
       When all samples are identical no finite differential entropy exists
       and a ``ValueError`` is raised.
+
+    *Conditional MI and transfer entropy* use the Frenzel-Pompe formula
+    above for both values of ``algorithm`` (algorithm 2 has no standard CMI
+    form). Ties: only the k-th distance matters. An atom (eps_i = 0) has the
+    term psi(m_w) - psi(m_xz + 1) - psi(m_yz + 1) + psi(m_z + 1) with its
+    numbers of exact copies in each space (Mesner & Shalizi 2021). With
+    ``noise > 0`` x, y, z get streams 0, 1, 2; a TE's target (stream 0) and
+    source (stream 1) are jittered once, before the embedding. Local values
+    are the per-point terms (their mean is the estimate).
+
+    *Significance* tests jitter once, then compute the whole null in one
+    jitted call, each surrogate by the estimator's own serial kernels: the
+    null equals the estimator on the reordered data for any ``n_jobs``.
 
     Ties that make no atom (a saturated sensor, a coarse lattice) are counted
     exactly as above but bias KSG, which assumes continuous data: use
