@@ -261,7 +261,7 @@ def test_null_does_not_depend_on_thread_count():
         (lambda e, s: e.local_conditional_mutual_information(s, s, "a"), TypeError, "z must"),
         (lambda e, s: e.transfer_entropy(s, s, l=0), ValueError, "l must be >= 1"),
         (lambda e, s: e.transfer_entropy(s, s, lag=1.5), TypeError, "lag"),
-        (lambda e, s: e.transfer_entropy(s[:5], s[:5]), ValueError, "k=4"),
+        (lambda e, s: e.transfer_entropy(s[:5], s[:5]), ValueError, "k=4 .* embedded time steps"),
         (lambda e, s: e.local_transfer_entropy(s, np.r_[s[:-1], np.inf]), ValueError, "target"),
         (lambda e, s: e.significance("cmi", s, s, n=5), TypeError, "takes 3 data"),
         (lambda e, s: e.significance("te", s, s, n=5, past=2), TypeError, "unexpected"),

@@ -51,6 +51,14 @@ from .base import Estimator
 __all__ = ["KSGEstimator"]
 
 
+#: what a transfer entropy's samples are, for the too-few-samples error (the
+#: estimator's k neighbours; the TE's own k, l are the history lengths)
+_TE_ROWS = (
+    "the transfer-entropy embedding, whose rows are the T - 1 - max(history k - 1, lag + l - 2) "
+    "embedded time steps"
+)
+
+
 def _warn_atoms(eps: np.ndarray, k: int, stacklevel: int) -> None:
     atoms = int(np.count_nonzero(eps == 0.0))
     if atoms:
@@ -223,9 +231,9 @@ class KSGEstimator(Estimator):
         _warn_atoms(eps, k, stacklevel=6)
         return self._algorithm, k, eps, dups, nx, ny
 
-    def _cmi_parts(self, X: np.ndarray, Y: np.ndarray, Z: np.ndarray):
+    def _cmi_parts(self, X: np.ndarray, Y: np.ndarray, Z: np.ndarray, what: str = "x, y and z"):
         """Per-point eps, duplicate counts and n_xz, n_yz, n_z of Frenzel-Pompe."""
-        self._check_n(X.shape[0], "x, y and z")
+        self._check_n(X.shape[0], what)
         k = self._k
         W = np.ascontiguousarray(np.hstack((X, Y, Z)))
         eps, _, _, dups = self._run(K.joint_knn, W, k, X.shape[1])
@@ -235,8 +243,8 @@ class KSGEstimator(Estimator):
         _warn_atoms(eps, k, stacklevel=6)
         return k, eps, dups, nxz, nyz, nz
 
-    def _cmi(self, X: np.ndarray, Y: np.ndarray, Z: np.ndarray) -> float:
-        return float(K.cmi_sum(*self._cmi_parts(X, Y, Z)))
+    def _cmi(self, X: np.ndarray, Y: np.ndarray, Z: np.ndarray, what: str = "x, y and z") -> float:
+        return float(K.cmi_sum(*self._cmi_parts(X, Y, Z, what)))
 
     def _te_xyz(self, src: np.ndarray, tgt: np.ndarray, k: int, l: int, lag: int):
         """(future, source history, target history) of the once-jittered series."""
@@ -307,10 +315,10 @@ class KSGEstimator(Estimator):
         return K.cmi_local(*parts)
 
     def _transfer_entropy(self, src: np.ndarray, tgt: np.ndarray, k: int, l: int, lag: int):
-        return self._cmi(*self._te_xyz(src, tgt, k, l, lag))
+        return self._cmi(*self._te_xyz(src, tgt, k, l, lag), _TE_ROWS)
 
     def _local_transfer_entropy(self, src, tgt, k, l, lag) -> np.ndarray:
-        return K.cmi_local(*self._cmi_parts(*self._te_xyz(src, tgt, k, l, lag)))
+        return K.cmi_local(*self._cmi_parts(*self._te_xyz(src, tgt, k, l, lag), _TE_ROWS))
 
     # -- significance: jitter once, so every surrogate shares the estimate's noise
     def _prepare_test(self, measure: str, data: tuple, kw: dict) -> tuple:
