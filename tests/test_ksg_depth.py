@@ -82,6 +82,17 @@ def test_cmi_equals_brute_force_at_500_points(dims):
         assert est.conditional_mutual_information(X, Y, Z) == pytest.approx(ref.mean(), abs=1e-10)
 
 
+@settings(max_examples=15)
+@given(seed=st.integers(0, 2**32 - 4), n=st.integers(10, 300), k=st.integers(1, 5))
+def test_cmi_is_symmetric_and_ignores_sample_order(seed, n, k):
+    X, Y, Z = _xyz(seed, n, 2, 1, 1, "continuous")
+    est = KSGEstimator(k=k, base="e")
+    ref = est.conditional_mutual_information(X, Y, Z)
+    assert est.conditional_mutual_information(Y, X, Z) == pytest.approx(ref, abs=1e-12)
+    p = np.random.default_rng(seed).permutation(n)
+    assert est.conditional_mutual_information(X[p], Y[p], Z[p]) == pytest.approx(ref, abs=1e-12)
+
+
 def test_local_values_average_to_the_estimates():
     X, Y, Z = _xyz(3, 400, 2, 1, 1, "continuous")
     est = KSGEstimator(k=3)
