@@ -28,6 +28,8 @@ _MEASURES = {
     "entropy": "entropy",
     "pi": "predictive_information",
     "mi": "mutual_information",
+    "cmi": "conditional_mutual_information",
+    "te": "transfer_entropy",
 }
 
 
@@ -103,6 +105,25 @@ def load_trace(path: str | Path, key: str | None = None) -> np.ndarray:
     return data
 
 
+def _columns(arr: np.ndarray, measure: str, x_cols, y_cols, z_cols):
+    """The column blocks named by --x-cols/--y-cols(/--z-cols) for mi, cmi, te."""
+    xc, yc = _parse_cols(x_cols, "--x-cols"), _parse_cols(y_cols, "--y-cols")
+    zc = _parse_cols(z_cols, "--z-cols")
+    if xc is None or yc is None:
+        if measure == "cmi" or arr.shape[1] != 2 or (xc or yc):
+            need = (
+                "--x-cols, --y-cols and --z-cols" if measure == "cmi" else "--x-cols and --y-cols"
+            )
+            raise ValueError(f"--measure {measure} needs {need}")
+        xc, yc = [0], [1]
+    if measure == "cmi" and zc is None:
+        raise ValueError("--measure cmi needs --x-cols, --y-cols and --z-cols")
+    for c in xc + yc + (zc or []):
+        if not -arr.shape[1] <= c < arr.shape[1]:
+            raise ValueError(f"column {c} is out of range for a trace with {arr.shape[1]} columns")
+    return arr[:, xc], arr[:, yc], (arr[:, zc] if zc else None)
+
+
 def _example_path() -> Path:
     return Path(str(resources.files("infomotiv") / "data" / EXAMPLE_TRACE))
 
@@ -122,11 +143,18 @@ def main() -> None:
     multiple=True,
     help="What to estimate (repeatable); default: entropy and pi.",
 )
-@click.option("--x-cols", help="Columns of X for --measure mi, e.g. 0,1.")
-@click.option("--y-cols", help="Columns of Y for --measure mi, e.g. 2.")
+@click.option("--x-cols", help="Columns of X (mi, cmi) or of the source (te), e.g. 0,1.")
+@click.option("--y-cols", help="Columns of Y (mi, cmi) or of the target (te), e.g. 2.")
+@click.option("--z-cols", help="Columns of the condition Z (cmi).")
+@click.option("--history", type=int, default=1, show_default=True, help="Target history k (te).")
+@click.option(
+    "--source-history", type=int, default=1, show_default=True, help="Source history l (te)."
+)
 @click.option("--bins", type=int, help="Bins per column (binned estimators).")
 @click.option("--range", "range_", type=(float, float), metavar="LO HI", help="Fixed bin range.")
-@click.option("--lag", type=int, default=1, show_default=True, help="Lag of the PI.")
+@click.option(
+    "--lag", type=int, default=1, show_default=True, help="Lag of the PI; source delay of te."
+)
 @click.option("--base", default="2", show_default=True, help="Log base: 2 (bits), e, or a number.")
 @click.option("--normalise", is_flag=True, help="Divide by log of the alphabet size.")
 @click.option("--key", help="Array name inside an .npz file.")
@@ -151,6 +179,9 @@ def estimate(
     measure: tuple[str, ...],
     x_cols: str | None,
     y_cols: str | None,
+    z_cols: str | None,
+    history: int,
+    source_history: int,
     bins: int | None,
     range_: tuple[float, float] | None,
     lag: int,
@@ -200,17 +231,14 @@ def estimate(
             elif m == "pi":
                 calls["predictive_information"] = ((data,), {"lag": lag})
             else:
-                xc, yc = _parse_cols(x_cols, "--x-cols"), _parse_cols(y_cols, "--y-cols")
-                if xc is None or yc is None:
-                    if arr.shape[1] != 2 or (xc or yc):
-                        raise ValueError("--measure mi needs --x-cols and --y-cols")
-                    xc, yc = [0], [1]
-                for c in xc + yc:
-                    if not -arr.shape[1] <= c < arr.shape[1]:
-                        raise ValueError(
-                            f"column {c} is out of range for a trace with {arr.shape[1]} columns"
-                        )
-                calls["mutual_information"] = ((arr[:, xc], arr[:, yc]), {})
+                xs, ys, zs = _columns(arr, m, x_cols, y_cols, z_cols)
+                if m == "mi":
+                    calls["mutual_information"] = ((xs, ys), {})
+                elif m == "cmi":
+                    calls["conditional_mutual_information"] = ((xs, ys, zs), {})
+                else:
+                    kw = {"k": history, "l": source_history, "lag": lag}
+                    calls["transfer_entropy"] = ((xs, ys), kw)
         results = {m: getattr(est, m)(*a, **kw) for m, (a, kw) in calls.items()}
         p_values: dict[str, float] = {}
         if significance is not None:

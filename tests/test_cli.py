@@ -179,3 +179,27 @@ def test_significance_option(runner, trace, tmp_path):
     res = runner.invoke(main, ["estimate", str(noise), "--measure", "pi", "--significance", "50"])
     assert res.exit_code == 0 and "50 surrogates" in res.stdout
     _fails(runner, ["estimate", str(path), "--significance", "0"], "--significance")
+
+
+def test_cmi_and_te_measures(runner, tmp_path):
+    rng = np.random.default_rng(2)
+    src = rng.normal(size=800)
+    tgt = np.r_[0.0, src[:-1]] + 0.5 * rng.normal(size=800)
+    z = rng.normal(size=800)
+    w = src + z + 0.5 * rng.normal(size=800)  # depends on src given z
+    X = np.column_stack([src, tgt, z, w])
+    np.save(tmp_path / "x.npy", X)
+    est = estimators.get("binned", bins=6)
+    out = run_json(runner, ["estimate", str(tmp_path / "x.npy"), "--bins", "6",
+                            "--measure", "te", "--x-cols", "0", "--y-cols", "1",
+                            "--history", "2", "--lag", "1"])  # fmt: skip
+    assert out["transfer_entropy"] == pytest.approx(est.transfer_entropy(src, tgt, k=2), abs=1e-12)
+    out = run_json(runner, ["estimate", str(tmp_path / "x.npy"), "--bins", "6",
+                            "--measure", "cmi", "--x-cols", "0", "--y-cols", "3",
+                            "--z-cols", "2", "--significance", "20"])  # fmt: skip
+    assert out["conditional_mutual_information"] == pytest.approx(
+        est.conditional_mutual_information(src, w, z), abs=1e-12
+    )
+    assert out["p_values"]["conditional_mutual_information"] == pytest.approx(1 / 21)
+    _fails(runner, ["estimate", str(tmp_path / "x.npy"), "--measure", "cmi", "--x-cols", "0",
+                    "--y-cols", "1"], "--z-cols")  # fmt: skip
