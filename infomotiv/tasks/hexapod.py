@@ -94,7 +94,7 @@ class _HexapodTask(Task):
             raise RuntimeError("intvelocity servos must own act[0:nu] in actuator order")
         self._vmax_servo = m.actuator_ctrlrange[:, 1].copy()
         self._local = threading.local()
-        # R_ex bound: the fastest the torso can move for T control steps.
+        # R_ex scale: the fastest the torso can move for T control steps.
         self.reward_scale = float(self._v_max * self.horizon * self.control_dt)
 
     def __getstate__(self) -> dict[str, Any]:
@@ -400,8 +400,10 @@ class HexapodRescue(_HexapodTask):
     156 parameters. Sensors (recorded, radians): the 12 joint angles.
 
     R_ex = max(0, sqrt(x_T^2 + y_T^2) - r), r = ``trap_radius``.
-    ``reward_scale`` = 1 m/s x T x 0.02 s (25 m at T = 1250): above the fastest
-    gaits of the paper (R_ex = 20 m was its "fast" threshold).
+    ``reward_scale`` = 2 m/s x T x 0.02 s (50 m at T = 1250), a nominal bound:
+    LpzRobots' hip servos have no useful speed cap (up to ~20 rad/s), and the
+    fastest gaits PGPE found here ran at 1.0-1.4 m/s (the paper's "fast"
+    threshold was R_ex = 20 m in 25 s).
 
     Parameters
     ----------
@@ -420,7 +422,7 @@ class HexapodRescue(_HexapodTask):
     #: the paper's PGPE settings (section "Hexapod self-rescue"); its batch
     #: counts were 5000 / 7000 / 35000 for h = 0 / 0.1 / 0.2 (:attr:`paper_batches`)
     paper_pgpe = {"sigma_init": 2.0, "alpha": 0.5, "alpha_sigma": 0.05, "rollouts": 1}
-    _v_max = 1.0
+    _v_max = 2.0
 
     def __init__(
         self,
