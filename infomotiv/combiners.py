@@ -281,7 +281,4 @@ class ExponentialCombiner(_GammaCombiner):
 registry: Registry[Combiner] = Registry("combiner", "infomotiv.combiners", base=Combiner)
 
 
-# The module-level verbs are the registry's own bound methods: one implementation.
-get = registry.get
-register = registry.register
-available = registry.available
+get, register, available = registry.verbs()

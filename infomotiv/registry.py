@@ -216,6 +216,10 @@ class Registry(Generic[T]):
             f"{self.kind} must be a registered name (str), a class or an instance, got {name!r}"
         )
 
+    def verbs(self) -> tuple[Callable[..., T], Callable[..., None], Callable[[], list[str]]]:
+        """``(get, register, available)``: the module-level API of a plugin kind."""
+        return self.get, self.register, self.available
+
     def __contains__(self, name: object) -> bool:
         return isinstance(name, str) and name in self.available()
 

@@ -27,7 +27,4 @@ __all__ = [
 registry: Registry[Estimator] = Registry("estimator", "infomotiv.estimators", base=Estimator)
 
 
-# The module-level verbs are the registry's own bound methods: one implementation.
-get = registry.get
-register = registry.register
-available = registry.available
+get, register, available = registry.verbs()

@@ -27,7 +27,16 @@ from .._params import ParamsMixin
 from .._validation import check_int
 from ..registry import Registry
 
-__all__ = ["Engine", "SerialEngine", "JoblibEngine", "DaskEngine", "registry", "get", "available"]
+__all__ = [
+    "Engine",
+    "SerialEngine",
+    "JoblibEngine",
+    "DaskEngine",
+    "registry",
+    "get",
+    "register",
+    "available",
+]
 
 
 class Engine(ParamsMixin, abc.ABC):
@@ -129,5 +138,4 @@ class DaskEngine(Engine):
 
 
 registry: Registry[Engine] = Registry("engine", "infomotiv.engines", base=Engine)
-get = registry.get
-available = registry.available
+get, register, available = registry.verbs()

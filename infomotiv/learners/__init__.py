@@ -21,7 +21,4 @@ __all__ = [
 registry: Registry[Learner] = Registry("learner", "infomotiv.learners", base=Learner)
 
 
-# The module-level verbs are the registry's own bound methods: one implementation.
-get = registry.get
-register = registry.register
-available = registry.available
+get, register, available = registry.verbs()

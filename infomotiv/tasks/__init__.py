@@ -25,7 +25,4 @@ __all__ = [
 registry: Registry[Task] = Registry("task", "infomotiv.tasks", base=Task)
 
 
-# The module-level verbs are the registry's own bound methods: one implementation.
-get = registry.get
-register = registry.register
-available = registry.available
+get, register, available = registry.verbs()
