@@ -292,6 +292,47 @@ def test_render_png_and_cli(tmp_path):
     assert not (tmp_path / "x.png").exists()
 
 
+def test_render_episode_gif_and_theta(tmp_path):
+    from click.testing import CliRunner
+
+    from infomotiv.cli import main
+    from infomotiv.tasks.render import render_task
+
+    theta = handset_cpg_theta()
+    with pytest.raises(ValueError, match="GIF needs backend"):
+        render_task("hexapod-locomotion", tmp_path / "a.gif", backend="schematic", theta=theta)
+    with pytest.raises(ValueError, match="suffix"):
+        render_task("hexapod-locomotion", tmp_path / "a.jpg")
+    with pytest.raises(ValueError, match="theta must have shape"):
+        render_task("hexapod-locomotion", tmp_path / "a.png", theta=np.zeros(3))
+    np.save(tmp_path / "theta.npy", theta)
+    run = CliRunner().invoke(
+        main,
+        [
+            "render",
+            "hexapod-locomotion",
+            "--theta",
+            str(tmp_path / "theta.npy"),
+            "--out",
+            str(tmp_path / "walk.gif"),
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--param",
+            "horizon=20",
+        ],
+    )
+    if run.exit_code != 0 and "no OpenGL backend" in run.output:
+        pytest.skip("no OpenGL on this machine: " + run.output)
+    assert run.exit_code == 0, run.output
+    from PIL import Image
+
+    with Image.open(tmp_path / "walk.gif") as im:
+        assert im.format == "GIF" and im.size == (64, 48)
+        assert im.n_frames == 20  # every control step of 20
+
+
 def test_write_png_roundtrip(tmp_path):
     import zlib
 
@@ -343,6 +384,19 @@ def test_pickle_roundtrip_gives_same_episode():
     clone = pickle.loads(pickle.dumps(task))
     assert clone.get_params() == task.get_params()
     np.testing.assert_array_equal(clone.evaluate(theta).sensors, ep.sensors)
+
+
+@pytest.mark.parametrize("name", ["hexapod-locomotion", "hexapod-rescue"])
+def test_rollout_reference_matches_fast_loop(name):
+    """The plain-numpy rollout (independent of the buffered loop) gives the same episode."""
+    task = tasks.get(name, horizon=80, start_noise=0.02)
+    theta = np.random.default_rng(5).normal(0, 2, task.n_params)
+    ep = task.evaluate(theta, seed=3)
+    angles = [d.qpos[task._qadr].copy() for d in task.rollout(theta, seed=3)]
+    np.testing.assert_allclose(np.array(angles), ep.sensors[:, :12], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(
+        task._local.data.qpos[:2], ep.info["xy"], rtol=0, atol=0
+    )  # evaluate's own data ends where it says
 
 
 def test_sensors_within_ranges(loco):

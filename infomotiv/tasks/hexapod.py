@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 import os
 import threading
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
@@ -199,6 +199,35 @@ class _HexapodTask(Task):
             sensors=rec,
             info={"xy": xy, "torso_z": float(pos[2]), "time": float(d.time)},
         )
+
+    def rollout(self, theta: Any, seed: int = 0) -> Iterator[mujoco.MjData]:
+        """The episode of :meth:`evaluate` step by step, for rendering and inspection.
+
+        Yields a fresh MjData (owned by the generator) after each of the
+        ``horizon`` control steps. Plain numpy per step, so slower than
+        :meth:`evaluate`, but the same trajectory (tested).
+        """
+        theta = self.check_theta(theta)
+        seed = check_int(seed, "seed", minimum=0)
+        m = self.model
+        d = mujoco.MjData(m)
+        if self.start_noise > 0:
+            rng = np.random.default_rng(seed)
+            q0 = d.qpos[self._qadr] + rng.normal(0.0, self.start_noise, size=12)
+            d.qpos[self._qadr] = np.clip(q0, self.joint_ranges[:, 0], self.joint_ranges[:, 1])
+        mujoco.mj_forward(m, d)
+        M, b, a = self._controller(theta)
+        for _ in range(self.horizon):
+            a = np.tanh(M @ np.concatenate([a, d.qpos[self._qadr]]) + b)
+            target = self._mid + self._half * a[-12:]
+            if self._ramp:
+                target = np.clip(
+                    (target - d.act) / self.control_dt, -self._vmax_servo, self._vmax_servo
+                )
+            d.ctrl[:] = target
+            mujoco.mj_step(m, d, self.n_substeps)
+            yield d
+        self._check_stable(d)
 
     def _check_stable(self, d: mujoco.MjData) -> None:
         counts = d.warning.number

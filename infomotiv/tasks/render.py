@@ -1,15 +1,16 @@
 """Pictures of MuJoCo tasks: ``infomotiv render hexapod-rescue --wall-height 0.2 --out x.png``.
 
 :func:`render_task` draws a task's ``model`` after it has settled for a moment
-under the zero controller. It renders offscreen with ``mujoco.Renderer``; the
-OpenGL backend is fixed when ``mujoco`` is imported (environment variable
-``MUJOCO_GL``) and a failed GLFW start can abort the process, so each backend
-is tried in a child process: ``MUJOCO_GL`` if set (else ``glfw`` if there is a
-``DISPLAY``), then ``egl`` (GPU or Mesa's EGL) and ``osmesa`` (software). Where no
-OpenGL works, it falls back to a schematic top and side view drawn with
-matplotlib from the model's geom positions, and says so (``method`` and
-``reason`` of the returned dict; the CLI prints them). It never crashes for
-lack of a display.
+under the zero controller, or the episode of a controller ``theta`` (a picture
+of its last state, or an animated GIF with ``out="*.gif"``). It renders
+offscreen with ``mujoco.Renderer``; the OpenGL backend is fixed when
+``mujoco`` is imported (environment variable ``MUJOCO_GL``) and a failed GLFW
+start can abort the process, so each backend is tried in a child process:
+``MUJOCO_GL`` if set (else ``glfw`` if there is a ``DISPLAY``), then ``egl``
+(GPU or Mesa's EGL) and ``osmesa`` (software). Where no OpenGL works, it falls
+back to a schematic top and side view drawn with matplotlib from the model's
+geom positions, and says so (``method`` and ``reason`` of the returned dict;
+the CLI prints them). It never crashes for lack of a display.
 """
 
 from __future__ import annotations
@@ -82,20 +83,25 @@ def _atomic_write(path: Path, data: bytes) -> None:
         raise
 
 
-def _settled(task: Any, seconds: float = 1.0):
-    """MjData after ``seconds`` under the zero controller (servos at mid-range)."""
-    import mujoco
+def _steps(task: Any, theta: np.ndarray | None) -> int:
+    """Control steps to show: 1 s of the zero controller, or theta's whole episode."""
+    return int(round(1.0 / task.control_dt)) if theta is None else task.horizon
 
-    m = task.model
-    d = mujoco.MjData(m)
-    mujoco.mj_forward(m, d)
-    n = int(round(seconds / task.control_dt))
-    for _ in range(n):
-        if m.na:  # rate-limited servos: ctrl is the set point's velocity
-            d.ctrl[:] = np.clip((task._mid - d.act) / task.control_dt, -1.0, 1.0)
-        else:
-            d.ctrl[:] = task._mid
-        mujoco.mj_step(m, d, task.n_substeps)
+
+def _states(task: Any, theta: np.ndarray | None):
+    """MjData after each shown control step (the same object, advanced in place)."""
+    zeros = np.zeros(task.n_params)
+    n = _steps(task, theta)
+    for i, d in enumerate(task.rollout(zeros if theta is None else theta)):
+        yield i, d
+        if i + 1 >= n:
+            return
+
+
+def _final_state(task: Any, theta: np.ndarray | None):
+    d = None
+    for _, d in _states(task, theta):  # noqa: B007 - the last state is the result
+        pass
     return d
 
 
@@ -115,51 +121,83 @@ def _camera(task: Any, d: Any):
     return cam
 
 
-def _render_here(name: str, params: dict, out: Path, width: int, height: int) -> None:
+def _write_gif(path: Path, frames: list[np.ndarray], fps: float) -> None:
+    try:
+        from PIL import Image
+    except ImportError as exc:  # pragma: no cover - pillow comes with matplotlib
+        raise RuntimeError("an animated GIF needs pillow (pip install pillow)") from exc
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".gif")
+    os.close(fd)
+    try:
+        images = [Image.fromarray(f) for f in frames]
+        images[0].save(
+            tmp, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0
+        )
+        os.chmod(tmp, _umask_mode())
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _render_here(spec: dict) -> None:
     """Render in this process with its MUJOCO_GL backend; raises on failure."""
     import mujoco
 
     from . import get
 
-    task = get(name, **params)
-    d = _settled(task)
-    with mujoco.Renderer(task.model, height, width) as renderer:
-        renderer.update_scene(d, camera=_camera(task, d))
-        rgb = renderer.render()
-    write_png(out, rgb)
+    task = get(spec["name"], **spec["params"])
+    theta = None if spec["theta"] is None else np.asarray(spec["theta"], dtype=np.float64)
+    out = Path(spec["out"])
+    gif = out.suffix.lower() == ".gif"
+    # a GIF shows about 100 frames of the episode, the camera following the torso
+    n = _steps(task, theta)
+    stride = max(1, n // 100)
+    frames = []
+    with mujoco.Renderer(task.model, spec["height"], spec["width"]) as renderer:
+        for i, d in _states(task, theta):
+            if i == n - 1 or (gif and i % stride == 0):
+                renderer.update_scene(d, camera=_camera(task, d))
+                frames.append(renderer.render())
+    if gif:
+        _write_gif(out, frames, fps=1.0 / (stride * task.control_dt))
+    else:
+        write_png(out, frames[-1])
 
 
 def _worker() -> None:  # entry of the child process
-    spec = json.loads(sys.argv[1])
-    _render_here(spec["name"], spec["params"], Path(spec["out"]), spec["width"], spec["height"])
+    _render_here(json.loads(sys.argv[1]))
 
 
-def _render_child(backend: str, name: str, params: dict, out: Path, w: int, h: int) -> str | None:
+def _render_child(backend: str, spec: dict) -> str | None:
     """Render in a child process with MUJOCO_GL=backend; None on success, else why not."""
-    spec = json.dumps({"name": name, "params": params, "out": str(out), "width": w, "height": h})
     env = {**os.environ, "MUJOCO_GL": backend}
     if backend == "egl":
         env.setdefault("PYOPENGL_PLATFORM", "egl")
     elif backend == "osmesa":
         env.setdefault("PYOPENGL_PLATFORM", "osmesa")
+    code = "from infomotiv.tasks.render import _worker; _worker()"
     try:
         proc = subprocess.run(
-            [sys.executable, "-c", "from infomotiv.tasks.render import _worker; _worker()", spec],
+            [sys.executable, "-c", code, json.dumps(spec)],
             env=env,
             capture_output=True,
             text=True,
-            timeout=300,
+            timeout=600,
         )
     except (OSError, subprocess.TimeoutExpired) as exc:
         return f"{backend}: {exc}"
-    if proc.returncode == 0 and out.exists():
+    if proc.returncode == 0 and Path(spec["out"]).exists():
         return None
     lines = (proc.stderr or proc.stdout or "").strip().splitlines()
     return f"{backend}: {lines[-1] if lines else f'exit status {proc.returncode}'}"
 
 
-def _schematic(task: Any, out: Path, width: int, height: int, reason: str) -> None:
-    """Top and side view of the settled model's geoms (matplotlib, Agg)."""
+def _schematic(
+    task: Any, theta: np.ndarray | None, out: Path, width: int, height: int, reason: str
+) -> None:
+    """Top and side view of the shown state's geoms (matplotlib, Agg)."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -168,7 +206,7 @@ def _schematic(task: Any, out: Path, width: int, height: int, reason: str) -> No
     from matplotlib.patches import Rectangle
 
     m = task.model
-    d = _settled(task)
+    d = _final_state(task, theta)
     fig, axes = plt.subplots(1, 2, figsize=(width / 100, height / 100), dpi=100)
     for ax, (i, j), title in zip(
         axes, ((0, 1), (0, 2)), ("top view (x, y)", "side view (x, z)"), strict=True
@@ -219,19 +257,25 @@ def render_task(
     name: str,
     out: str | Path,
     *,
+    theta: Any = None,
     width: int = 640,
     height: int = 480,
     backend: str | None = None,
     **params: Any,
 ) -> dict[str, Any]:
-    """Render task ``name`` (made with ``params``) to the PNG file ``out``.
+    """Render task ``name`` (made with ``params``) to ``out`` (.png, or .gif: a video).
 
     Parameters
     ----------
     name : str
         A registered task with a ``model`` (``"hexapod-rescue"``, ...).
     out : path
-        PNG written atomically.
+        Written atomically. ``.png``: one picture; ``.gif``: an animated GIF of
+        the shown steps (about 100 frames, the camera following the torso;
+        needs OpenGL and pillow).
+    theta : array_like, optional
+        A controller: show its whole episode (the picture: its last state).
+        Default: the robot after 1 s of the zero controller (standing).
     width, height : int
         Image size in pixels.
     backend : {"auto", "mujoco", "schematic"}, optional
@@ -251,9 +295,19 @@ def render_task(
     height = check_int(height, "height", minimum=16)
     backend = check_choice(backend or "auto", "backend", ("auto", "mujoco", "schematic"))
     out = Path(out)
+    suffix = check_choice(out.suffix.lower(), "out's suffix", (".png", ".gif"))
     task = get(name, **params)  # validates name and params before any rendering
     if not hasattr(task, "model"):
         raise ValueError(f"task {name!r} has no MuJoCo model to render")
+    theta_arr = None if theta is None else task.check_theta(theta)
+    spec = {
+        "name": name,
+        "params": params,
+        "out": str(out),
+        "width": width,
+        "height": height,
+        "theta": None if theta_arr is None else theta_arr.tolist(),
+    }
     reasons: list[str] = []
     if backend != "schematic":
         # Each try runs in a child process: the backend is fixed at import of
@@ -262,21 +316,35 @@ def render_task(
         tries = [current] if current else (["glfw"] if os.environ.get("DISPLAY") else [])
         tries += [b for b in _BACKENDS if b not in tries]
         for b in tries:
-            why = _render_child(b, name, params, out, width, height)
+            why = _render_child(b, spec)
             if why is None:
                 return {"out": str(out), "method": "mujoco", "reason": None, "backend": b}
             reasons.append(why)
-        if backend == "mujoco":
+        if backend == "mujoco" or suffix == ".gif":
             raise RuntimeError("no OpenGL backend could render: " + "; ".join(reasons))
+    elif suffix == ".gif":
+        raise ValueError("an animated GIF needs backend 'auto' or 'mujoco', not 'schematic'")
     reason = "; ".join(reasons) if reasons else "schematic requested"
-    _schematic(task, out, width, height, "no OpenGL" if reasons else reason)
+    _schematic(task, theta_arr, out, width, height, "no OpenGL" if reasons else reason)
     return {"out": str(out), "method": "schematic", "reason": reason}
 
 
 @click.command("render")
 @click.argument("name")
-@click.option("--out", "-o", required=True, type=click.Path(dir_okay=False), help="PNG file.")
+@click.option(
+    "--out",
+    "-o",
+    required=True,
+    type=click.Path(dir_okay=False),
+    help=".png picture or .gif video.",
+)
 @click.option("--wall-height", type=float, help="Trap wall height in m (hexapod-rescue).")
+@click.option(
+    "--theta",
+    "theta_file",
+    type=click.Path(exists=True, dir_okay=False),
+    help="Controller parameters (.npy, or text readable by numpy.loadtxt): show its episode.",
+)
 @click.option("--width", type=int, default=640, show_default=True)
 @click.option("--height", type=int, default=480, show_default=True)
 @click.option(
@@ -291,20 +359,24 @@ def render_command(
     name: str,
     out: str,
     wall_height: float | None,
+    theta_file: str | None,
     width: int,
     height: int,
     backend: str,
     params: tuple[str, ...],
 ) -> None:
-    """Render task NAME (e.g. hexapod-rescue) to a PNG picture."""
+    """Render task NAME (e.g. hexapod-rescue) to a PNG picture or a GIF video."""
     from ..cli import parse_param  # lazy: cli imports this module
 
     kw = dict(parse_param(p) for p in params)
     if wall_height is not None:
         kw["wall_height"] = wall_height
     try:
-        res = render_task(name, out, width=width, height=height, backend=backend, **kw)
-    except (ValueError, TypeError, KeyError, RuntimeError) as exc:
+        theta = None
+        if theta_file is not None:
+            theta = np.load(theta_file) if theta_file.endswith(".npy") else np.loadtxt(theta_file)
+        res = render_task(name, out, theta=theta, width=width, height=height, backend=backend, **kw)
+    except (ValueError, TypeError, KeyError, RuntimeError, OSError) as exc:
         raise click.ClickException(str(exc)) from exc
     click.echo(f"wrote {res['out']} ({res['method']})")
     if res["method"] == "schematic":
