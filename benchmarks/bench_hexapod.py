@@ -30,6 +30,7 @@ import mujoco
 import numpy as np
 
 from infomotiv import tasks
+from infomotiv._io import write_text
 from infomotiv.tasks.hexapod import handset_cpg_theta
 
 
@@ -177,9 +178,7 @@ def main() -> None:
     )
     print(table)
     if args.out:
-        with open(args.out + ".tmp", "w") as f:
-            f.write(table)
-        os.replace(args.out + ".tmp", args.out)
+        write_text(args.out, table)
 
 
 if __name__ == "__main__":

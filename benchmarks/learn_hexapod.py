@@ -22,12 +22,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import time
 
 import numpy as np
 
 from infomotiv import estimators, learners, tasks
+from infomotiv._io import atomic_write, write_text
 
 
 def run(gamma: float, seed: int, task_name: str, task_params: dict, batches: int) -> dict:
@@ -96,10 +96,7 @@ def main() -> None:
         lines.append(f"| {g:g} | " + " | ".join(cells) + f" | {pi[:, -10:].mean():.2f} |")
     table = "\n".join(lines) + "\n"
     print(table)
-    tmp = args.out + ".md.tmp"
-    with open(tmp, "w") as f:
-        f.write(table)
-    os.replace(tmp, args.out + ".md")
+    write_text(args.out + ".md", table)
     import matplotlib
 
     matplotlib.use("Agg")
@@ -116,9 +113,7 @@ def main() -> None:
     axes[1].set(xlabel="batch", ylabel="R_PI (normalised, sum of 20)", title="pairwise PI")
     axes[0].legend()
     fig.tight_layout()
-    tmp = args.out + ".tmp.png"
-    fig.savefig(tmp)
-    os.replace(tmp, args.out + ".png")
+    atomic_write(args.out + ".png", lambda f: fig.savefig(f, format="png"))
 
 
 if __name__ == "__main__":

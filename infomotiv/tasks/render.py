@@ -20,13 +20,14 @@ import os
 import struct
 import subprocess
 import sys
-import tempfile
 import zlib
 from pathlib import Path
 from typing import Any
 
 import click
 import numpy as np
+
+from .._io import atomic_write
 
 __all__ = ["render_task", "render_command", "write_png"]
 
@@ -55,32 +56,7 @@ def write_png(path: str | Path, rgb: np.ndarray) -> None:
         + chunk(b"IDAT", zlib.compress(raw, 6))
         + chunk(b"IEND", b"")
     )
-    _atomic_write(Path(path), png)
-
-
-def _umask_mode() -> int:
-    """0o666 less the process umask: the mode open() would give a new file."""
-    try:  # Linux: read it without changing it (os.umask is process-wide)
-        with open("/proc/self/status") as f:
-            mask = next(int(ln.split()[1], 8) for ln in f if ln.startswith("Umask:"))
-    except (OSError, StopIteration, ValueError):
-        mask = os.umask(0)
-        os.umask(mask)
-    return 0o666 & ~mask
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, _umask_mode())  # mkstemp makes 0600 files
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write(path, lambda f: f.write(png))
 
 
 def _steps(task: Any, theta: np.ndarray | None) -> int:
@@ -126,19 +102,18 @@ def _write_gif(path: Path, frames: list[np.ndarray], fps: float) -> None:
         from PIL import Image
     except ImportError as exc:  # pragma: no cover - pillow comes with matplotlib
         raise RuntimeError("an animated GIF needs pillow (pip install pillow)") from exc
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".gif")
-    os.close(fd)
-    try:
-        images = [Image.fromarray(f) for f in frames]
-        images[0].save(
-            tmp, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0
-        )
-        os.chmod(tmp, _umask_mode())
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    images = [Image.fromarray(f) for f in frames]
+    atomic_write(
+        path,
+        lambda f: images[0].save(
+            f,
+            format="GIF",
+            save_all=True,
+            append_images=images[1:],
+            duration=int(1000 / fps),
+            loop=0,
+        ),
+    )
 
 
 def _render_here(spec: dict) -> None:
@@ -240,17 +215,10 @@ def _schematic(
         ax.set_title(title, fontsize=9)
     fig.suptitle(f"{task!r}\nschematic fallback: {reason}", fontsize=7)
     fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".png")
-    os.close(fd)
     try:
-        fig.savefig(tmp, format="png")
-        os.chmod(tmp, _umask_mode())
-        os.replace(tmp, out)
+        atomic_write(out, lambda f: fig.savefig(f, format="png"))
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def render_task(
