@@ -51,9 +51,9 @@ def test_registry_and_interface(loco, rescue0):
     assert rescue0.horizon * rescue0.control_dt == pytest.approx(25.0)
     assert loco.horizon * loco.control_dt == pytest.approx(100.0)
     assert loco.get_params() == {"horizon": 1000, "start_noise": 0.0}
-    # reward_scale = v_max T dt: 0.75 rad/s x 1.6 m (locomotion), 2 m/s (rescue)
+    # reward_scale = v_max T dt: 0.75 rad/s x 1.6 m (locomotion), 3 m/s (rescue)
     assert loco.reward_scale == pytest.approx(0.75 * 1.6 * 1000 * 0.1)
-    assert rescue0.reward_scale == pytest.approx(2.0 * 1250 * 0.02)
+    assert rescue0.reward_scale == pytest.approx(3.0 * 1250 * 0.02)
     # the paper's PGPE settings travel with the tasks
     assert loco.paper_pgpe == {"sigma_init": 2.0, "alpha": 0.1, "rollouts": 2}
     assert loco.paper_batches == 250

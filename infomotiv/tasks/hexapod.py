@@ -429,10 +429,11 @@ class HexapodRescue(_HexapodTask):
     156 parameters. Sensors (recorded, radians): the 12 joint angles.
 
     R_ex = max(0, sqrt(x_T^2 + y_T^2) - r), r = ``trap_radius``.
-    ``reward_scale`` = 2 m/s x T x 0.02 s (50 m at T = 1250), a nominal bound:
-    LpzRobots' hip servos have no useful speed cap (up to ~20 rad/s), and the
-    fastest gaits PGPE found here ran at 1.0-1.4 m/s (the paper's "fast"
-    threshold was R_ex = 20 m in 25 s).
+    ``reward_scale`` = 3 m/s x T x 0.02 s (75 m at T = 1250), a nominal bound:
+    LpzRobots' hip servos have no useful speed cap (joints reach ~20 rad/s),
+    and the fastest runs PGPE found here (reduced-scale runs, h = 0) covered
+    up to 60 m in 25 s, i.e. 2.4 m/s (the paper's "fast" threshold was
+    R_ex = 20 m).
 
     Parameters
     ----------
@@ -451,7 +452,7 @@ class HexapodRescue(_HexapodTask):
     #: the paper's PGPE settings (section "Hexapod self-rescue"); its batch
     #: counts were 5000 / 7000 / 35000 for h = 0 / 0.1 / 0.2 (:attr:`paper_batches`)
     paper_pgpe = {"sigma_init": 2.0, "alpha": 0.5, "alpha_sigma": 0.05, "rollouts": 1}
-    _v_max = 2.0
+    _v_max = 3.0
 
     def __init__(
         self,
