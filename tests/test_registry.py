@@ -122,3 +122,46 @@ def test_get_passes_instances_and_classes():
     assert estimators.get(BinnedEstimator, bins=5).bins == 5
     with pytest.raises(UnknownNameError, match="Available: .*binned"):
         estimators.get("nope")
+
+
+def test_a_third_party_distribution_plugs_in_through_entry_points(tmp_path, monkeypatch):
+    """A real (if tiny) installed distribution: dist-info with entry_points.txt on sys.path."""
+    import sys
+
+    from infomotiv import learners, tasks
+
+    (tmp_path / "thirdparty_plugin.py").write_text(
+        "from infomotiv.estimators.binned import BinnedEstimator\n"
+        "from infomotiv.learners.random_search import RandomSampling\n"
+        "class Coarse(BinnedEstimator):\n"
+        "    def __init__(self, base=2):\n"
+        "        super().__init__(bins=2, base=base)\n"
+    )
+    dist = tmp_path / "thirdparty_plugin-0.1.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: thirdparty-plugin\nVersion: 0.1\n")
+    (dist / "entry_points.txt").write_text(
+        "[infomotiv.estimators]\ncoarse = thirdparty_plugin:Coarse\n"
+        "broken = thirdparty_plugin:NoSuchThing\n"
+        "[infomotiv.learners]\nmy-sampler = thirdparty_plugin:RandomSampling\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    for reg in (estimators.registry, learners.registry, tasks.registry):
+        reg.refresh()
+    try:
+        assert {"coarse", "broken", "binned"} <= set(estimators.available())
+        est = estimators.get("coarse")
+        x = np.r_[np.zeros(5), np.ones(5)]
+        assert est.entropy(x) == pytest.approx(1.0, abs=1e-12)
+        assert estimators.registry.spec("coarse").distribution == "thirdparty-plugin"
+        with pytest.raises(PluginLoadError, match="'broken'.*thirdparty-plugin"):
+            estimators.get("broken")
+        assert estimators.get("binned", bins=2).entropy(x) == pytest.approx(1.0)  # unaffected
+        opt = learners.get("my-sampler", n_params=3, seed=0)
+        assert opt.ask().shape[1] == 3
+    finally:
+        sys.modules.pop("thirdparty_plugin", None)
+        monkeypatch.undo()
+        for reg in (estimators.registry, learners.registry, tasks.registry):
+            reg.refresh()
+    assert "coarse" not in estimators.available()
