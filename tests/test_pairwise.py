@@ -239,8 +239,12 @@ def test_bad_data_and_params():
         est.mutual_information(np.zeros((10, 2)), np.zeros((10, 3)))
     with pytest.raises(ValueError, match="column 5"):
         PairwiseEstimator(pairs=[(0, 5)]).entropy(np.zeros((10, 3)))
-    with pytest.raises(ValueError, match="normalise"):
-        PairwiseEstimator(normalise=True)
+    with pytest.raises(ValueError, match="pass normalise=True to pairwise"):
+        PairwiseEstimator(estimator=estimators.get("binned", bins=4, normalise=True))
+    with pytest.raises(ValueError, match="finite alphabet"):
+        PairwiseEstimator(estimator="ksg", normalise=True)
+    with pytest.raises(TypeError, match="normalise"):
+        PairwiseEstimator(normalise="yes")
     with pytest.raises(TypeError, match="redraw"):
         PairwiseEstimator(redraw="yes")
     with pytest.raises(ValueError, match="seed"):
@@ -258,6 +262,7 @@ def test_params_round_trip():
         "seed": 0,
         "redraw": False,
         "base": 2,
+        "normalise": False,
         "bins": 10,
         "range": (-1, 1),
     }
@@ -300,3 +305,18 @@ def test_significance_keeps_the_tested_pairs():
     assert res.p_value < 0.1  # AR(1) coupling: clearly dependent
     with pytest.raises(NotImplementedError, match="one-step"):
         fixed.significance("pi", S, n=5, past=2)
+
+
+def test_normalise_divides_the_sum_by_the_pairs_bounds():
+    rng = np.random.default_rng(11)
+    S = np.cumsum(rng.normal(size=(800, 5)), axis=0)
+    S = np.clip(S / np.abs(S).max(), -1, 1)
+    raw = PairwiseEstimator(pairs=6, bins=8, range=(-1, 1), base="e")
+    nrm = PairwiseEstimator(pairs=6, bins=8, range=(-1, 1), normalise=True)
+    bound = 6 * np.log(8 * 8)
+    assert nrm.predictive_information(S) == pytest.approx(
+        raw.predictive_information(S) / bound, rel=1e-12
+    )
+    assert nrm.entropy(S) == pytest.approx(raw.entropy(S) / bound, rel=1e-12)
+    assert 0 < nrm.predictive_information(S) <= nrm.entropy(S) <= 1
+    assert nrm.get_params()["normalise"] is True

@@ -98,8 +98,11 @@ class PairwiseEstimator(Estimator):
     lagged series, as for every estimator. With the binned inner estimator the
     whole sum runs in one jitted call when every column has the same ``bins``
     and ``range`` (and no bias correction); the value equals the loop over
-    pairs. The inner estimator's ``normalise=True`` is not supported (the sum
-    has the unit of ``base``).
+    pairs. ``normalise=True`` divides the sum by the sum of the pairs' bounds
+    (for PI and entropy sum_u log|S_k, S_l|, i.e. n log(bins^2) with uniform
+    bins), so the normalised IRF lies in [0, 1] like the cart-pole's; it needs
+    an inner estimator with a finite alphabet (binned), which itself computes
+    un-normalised values.
     """
 
     name = "pairwise"
@@ -112,6 +115,7 @@ class PairwiseEstimator(Estimator):
         seed: int = 0,
         redraw: bool = False,
         base: float | str = 2,
+        normalise: bool = False,
         **params: Any,
     ) -> None:
         from . import get  # the registry lives in the package: import late
@@ -121,7 +125,10 @@ class PairwiseEstimator(Estimator):
         self.seed = seed
         self.redraw = redraw
         self.base = base
+        self.normalise = normalise
         self.params = dict(params)
+        if not isinstance(normalise, (bool, np.bool_)):
+            raise TypeError(f"normalise must be True or False, got {normalise!r}")
         self._pairs = _check_pairs(pairs)
         self._seed = check_int(seed, "seed", minimum=0)
         if not isinstance(redraw, (bool, np.bool_)):
@@ -130,8 +137,13 @@ class PairwiseEstimator(Estimator):
         self._inner = get(estimator, **params)
         if getattr(self._inner, "normalise", False):
             raise ValueError(
-                "pairwise sums values in the unit of base; the inner estimator's "
-                "normalise=True is not supported"
+                "pairwise normalises the sum over pairs itself: pass normalise=True to "
+                "pairwise, not to the inner estimator"
+            )
+        if normalise and self._inner._log_alphabet(np.empty((2, 2))) is None:
+            raise ValueError(
+                f"normalise=True needs an inner estimator with a finite alphabet; "
+                f"{type(self._inner).__name__} has none"
             )
         self.discrete = self._inner.discrete
         self._calls = 0
@@ -147,6 +159,7 @@ class PairwiseEstimator(Estimator):
             "seed": self.seed,
             "redraw": self.redraw,
             "base": self.base,
+            "normalise": self.normalise,
         }
         out.update(self.params)
         return out
@@ -287,3 +300,16 @@ class PairwiseEstimator(Estimator):
             return super()._null_distribution(A, B, C, perms)
         finally:
             self._pinned = None
+
+    # -- normalisation (normalise=True) ----------------------------------------
+    def _log_alphabet(self, X: np.ndarray) -> float | None:
+        """Sum over the latest call's pairs of the inner log|S_k, S_l| (nats)."""
+        inner = self._inner._log_alphabet
+        pair = np.empty((2, 2))
+        total = 0.0
+        for _ in self.pairs_:
+            la = inner(pair)
+            if la is None:
+                return None
+            total += la
+        return total
