@@ -39,7 +39,7 @@ def _params(items: tuple[str, ...], option: str) -> dict[str, Any]:
     help="Intrinsic reward: one-step predictive information, entropy, or none.",
 )
 @click.option("--gamma", type=float, default=0.0, show_default=True, help="IRF weight gamma.")
-@click.option("--batches", type=int, default=10000, show_default=True, help="Learning batches.")
+@click.option("--batches", type=int, default=None, help="Learning batches (default: the paper's).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the run.")
 @click.option(
     "--out",
@@ -49,7 +49,7 @@ def _params(items: tuple[str, ...], option: str) -> dict[str, Any]:
     help="Directory for <run_id>.npz / .json.",
 )
 @click.option("--learner", default="pgpe", show_default=True, help="Registered learner.")
-@click.option("--estimator", default="binned", show_default=True, help="Registered estimator.")
+@click.option("--estimator", default=None, help="Registered estimator (default: the task's).")
 @click.option("--combiner", default="linear", show_default=True, help="Registered combiner.")
 @click.option("--task-param", "task_params", multiple=True, metavar="NAME=VALUE")
 @click.option("--learner-param", "learner_params", multiple=True, metavar="NAME=VALUE")

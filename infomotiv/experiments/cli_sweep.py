@@ -29,7 +29,7 @@ __all__ = ["sweep_command", "plot_command"]
 )
 @click.option("--gamma", "gammas", type=float, multiple=True, help="IRF weight (repeatable).")
 @click.option("--seeds", type=int, default=10, show_default=True, help="Seeds 0..N-1.")
-@click.option("--batches", type=int, default=10000, show_default=True, help="Batches per run.")
+@click.option("--batches", type=int, default=None, help="Batches per run (default: the paper's).")
 @click.option(
     "--out", type=click.Path(file_okay=False, path_type=Path), default=Path("results"),
     show_default=True, help="Directory of the runs' records.",
@@ -37,7 +37,7 @@ __all__ = ["sweep_command", "plot_command"]
 @click.option("--engine", default="joblib", show_default=True, help="serial, joblib or dask.")
 @click.option("--jobs", type=int, help="Processes for the joblib engine (default: all cores).")
 @click.option("--learner", default="pgpe", show_default=True)
-@click.option("--estimator", default="binned", show_default=True)
+@click.option("--estimator", default=None, help="Registered estimator (default: the task's).")
 @click.option("--combiner", default="linear", show_default=True)
 @click.option("--task-param", "task_params", multiple=True, metavar="NAME=VALUE")
 @click.option("--learner-param", "learner_params", multiple=True, metavar="NAME=VALUE")

@@ -141,35 +141,48 @@ def _check_params(value: Any, name: str) -> dict[str, Any]:
 
 
 def _make_irf(
-    irf: str | None, task: tasks.Task, estimator: Any, estimator_params: dict[str, Any]
-) -> Callable[[np.ndarray], float] | None:
+    irf: str | None, task: tasks.Task, estimator: str | None, estimator_params: dict[str, Any]
+) -> tuple[Callable[[np.ndarray], float] | None, str, dict[str, Any]]:
+    """The IRF of one episode's sensors, and the estimator name and params used.
+
+    The intrinsic columns are mapped affinely from the task's ``sensor_ranges``
+    to [-1, 1], so one bin range serves every column (the pairwise estimator
+    needs that); for the binned and pairwise estimators the defaults are the
+    task's ``irf_estimator`` params, ``range=(-1, 1)`` and ``normalise=True``
+    (divided by log|S|, or by the sum of the pairs' bounds).
+    """
+    name, task_defaults = task.irf_estimator
+    if estimator is None:
+        estimator = name
+    params = dict(task_defaults) if estimator == name else {}
+    params.update(estimator_params)
     if irf is None:
-        return None
+        return None, estimator, params
     cols = list(task.intrinsic_columns)
-    params = dict(estimator_params)
-    if estimator == "binned":
+    if estimator in ("binned", "pairwise"):
         params.setdefault("bins", 30)
-        params.setdefault("range", np.asarray(task.sensor_ranges)[cols].tolist())
+        params.setdefault("range", (-1.0, 1.0))
         params.setdefault("normalise", True)
     est = estimators.get(estimator, **params)
-    all_cols = cols == list(range(len(task.sensor_names)))
+    lo, hi = np.asarray(task.sensor_ranges, dtype=np.float64)[cols].T
+    scale, shift = 2.0 / (hi - lo), -(hi + lo) / (hi - lo)
 
     def pick(s: np.ndarray) -> np.ndarray:
-        return s if all_cols else s[:, cols]
+        return s[:, cols] * scale + shift
 
     if irf == "pi":
-        return lambda s: est.predictive_information(pick(s), lag=1)
-    return lambda s: est.entropy(pick(s))
+        return (lambda s: est.predictive_information(pick(s), lag=1)), estimator, params
+    return (lambda s: est.entropy(pick(s))), estimator, params
 
 
 def run(
     task: str | tasks.Task = "cartpole-swingup",
     learner: str = "pgpe",
     irf: str | None = "pi",
-    estimator: str = "binned",
+    estimator: str | None = None,
     combiner: str = "linear",
     gamma: float = 0.0,
-    batches: int = PAPER_BATCHES,
+    batches: int | None = None,
     seed: int = 0,
     task_params: dict[str, Any] | None = None,
     learner_params: dict[str, Any] | None = None,
@@ -186,17 +199,22 @@ def run(
     ----------
     task : registered task name (or a Task instance), default "cartpole-swingup".
     learner : registered learner, default "pgpe". For "pgpe" the defaults are the
-        paper's (:data:`PAPER_PGPE`: alpha 0.1, sigma_init 5, m_init -inf, 2
-        rollouts); ``learner_params`` override them. ``n_params`` comes from the
+        paper's for the task (``task.paper_pgpe``; cart-pole :data:`PAPER_PGPE`:
+        alpha 0.1, sigma_init 5, m_init -inf, 2 rollouts); ``learner_params``
+        override them. ``n_params`` comes from the
         task and ``seed`` from this function.
     irf : "pi", "entropy" or None (no intrinsic reward; then gamma must be 0).
-    estimator : registered estimator for the IRF, default "binned" (defaults:
-        30 bins on the task's ``sensor_ranges``, normalise=True, i.e. divided by
+    estimator : registered estimator for the IRF; default the task's
+        ``irf_estimator`` (cart-pole: "binned", 30 bins; hexapods: "pairwise",
+        20 pairs of 10 x 10 bins). The intrinsic columns are mapped from the
+        task's ``sensor_ranges`` to [-1, 1]; binned and pairwise default to
+        ``range=(-1, 1)`` and ``normalise=True`` (R_in in [0, 1], divided by
         log|S|); ``estimator_params`` override.
     combiner : registered combiner, default "linear"; made with ``gamma`` and,
         where it takes one, ``scale = task.reward_scale``, plus ``combiner_params``.
     gamma : the IRF's weight gamma (the paper: 0 to 5 %, i.e. 0 to 0.05).
-    batches : number of learning batches (the paper: 10000).
+    batches : number of learning batches; default the task's ``paper_batches``
+        (cart-pole: 10000).
     seed : seeds the learner (and the tasks' start perturbation seeds).
     out : directory; if given, the record is written there (atomically, as
         ``<run_id>.npz`` + ``.json``) every ``save_every`` batches and at the end.
@@ -212,14 +230,13 @@ def run(
     RunResult
     """
     gamma = check_real(gamma, "gamma")
-    batches = check_int(batches, "batches", minimum=1)
     seed = check_int(seed, "seed", minimum=0)
     save_every = check_int(save_every, "save_every", minimum=1)
     check_choice(irf, "irf", IRFS)
     if irf is None and gamma != 0.0:
         raise ValueError(f"irf=None means no intrinsic reward: gamma must be 0, got {gamma}")
     for name, value in (("learner", learner), ("estimator", estimator), ("combiner", combiner)):
-        if not isinstance(value, str):
+        if not isinstance(value, str) and not (name == "estimator" and value is None):
             raise TypeError(f"{name} must be a registered name (str), got {value!r}")
     task_params = _check_params(task_params, "task_params")
     learner_params = _check_params(learner_params, "learner_params")
@@ -228,7 +245,10 @@ def run(
 
     the_task = tasks.get(task, **task_params)
     task_name = task if isinstance(task, str) else (the_task.name or type(the_task).__name__)
-    lp = dict(PAPER_PGPE) if learner == "pgpe" else {}
+    if batches is None:
+        batches = getattr(the_task, "paper_batches", None) or PAPER_BATCHES
+    batches = check_int(batches, "batches", minimum=1)
+    lp = dict(getattr(the_task, "paper_pgpe", PAPER_PGPE)) if learner == "pgpe" else {}
     lp.update(learner_params)
     opt = learners.get(learner, n_params=the_task.n_params, seed=seed, **lp)
     cp = {"gamma": gamma}
@@ -236,7 +256,7 @@ def run(
         cp["scale"] = the_task.reward_scale
     cp.update(combiner_params)
     comb = combiners.get(combiner, **cp)
-    irf_fn = _make_irf(irf, the_task, estimator, estimator_params)
+    irf_fn, estimator, estimator_params = _make_irf(irf, the_task, estimator, estimator_params)
 
     config = {
         "task": task_name, "task_params": the_task.get_params(), "learner": learner,

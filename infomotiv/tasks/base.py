@@ -58,7 +58,24 @@ class Task(ParamsMixin, abc.ABC):
         Fixed (lo, hi) per sensor column, used for binning.
     intrinsic_columns : tuple of int
         Columns of ``sensors`` the intrinsic reward is computed on (default all).
+
+    Class attributes with the paper's settings for the task, the defaults of
+    :func:`infomotiv.experiments.run`:
+
+    irf_estimator : (name, params)
+        Estimator of the intrinsic reward (default binned, 30 bins per column).
+    paper_pgpe : dict
+        PGPE parameters (default: the cart-pole's alpha 0.1, sigma_init 5,
+        m_init -inf, 2 rollouts).
+    paper_batches : int
+        Number of learning batches (default 10000).
     """
+
+    irf_estimator: tuple[str, dict[str, Any]] = ("binned", {"bins": 30})
+    paper_pgpe: dict[str, Any] = {
+        "alpha": 0.1, "sigma_init": 5.0, "m_init": -float("inf"), "rollouts": 2
+    }  # fmt: skip
+    paper_batches: int | None = 10000
 
     name: str = ""
     n_params: int

@@ -392,6 +392,8 @@ class HexapodLocomotion(_HexapodTask):
     #: the paper's PGPE settings for this task (section "Hexapod locomotion")
     paper_pgpe = {"sigma_init": 2.0, "alpha": 0.1, "rollouts": 2}
     paper_batches = 250
+    #: the paper's IRF: 20 sensor pairs (10 bins per joint angle: not stated there)
+    irf_estimator = ("pairwise", {"pairs": 20, "bins": 10})
     _v_max = hm.LOCOMOTION["velocity_max"] * 1.6
 
     def __init__(self, horizon: int = 1000, start_noise: float = 0.0) -> None:
@@ -452,6 +454,7 @@ class HexapodRescue(_HexapodTask):
     #: the paper's PGPE settings (section "Hexapod self-rescue"); its batch
     #: counts were 5000 / 7000 / 35000 for h = 0 / 0.1 / 0.2 (:attr:`paper_batches`)
     paper_pgpe = {"sigma_init": 2.0, "alpha": 0.5, "alpha_sigma": 0.05, "rollouts": 1}
+    irf_estimator = ("pairwise", {"pairs": 20, "bins": 10})
     _v_max = 3.0
 
     def __init__(
