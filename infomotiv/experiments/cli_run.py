@@ -13,7 +13,7 @@ from typing import Any
 
 import click
 
-__all__ = ["run_command"]
+__all__ = ["run_command", "component_options", "component_kwargs"]
 
 
 def _params(items: tuple[str, ...], option: str) -> dict[str, Any]:
@@ -27,6 +27,39 @@ def _params(items: tuple[str, ...], option: str) -> dict[str, Any]:
             raise click.BadParameter(exc.format_message(), param_hint=option) from None
         out[name] = value
     return out
+
+
+_COMPONENT_OPTIONS = (
+    click.option("--learner", default="pgpe", show_default=True, help="Registered learner."),
+    click.option("--estimator", default=None, help="Registered estimator (default: the task's)."),
+    click.option("--combiner", default="linear", show_default=True, help="Registered combiner."),
+    click.option("--task-param", "task_params", multiple=True, metavar="NAME=VALUE"),
+    click.option("--learner-param", "learner_params", multiple=True, metavar="NAME=VALUE"),
+    click.option("--estimator-param", "estimator_params", multiple=True, metavar="NAME=VALUE"),
+    click.option("--combiner-param", "combiner_params", multiple=True, metavar="NAME=VALUE"),
+)
+
+
+def component_options(f):
+    """The learner/estimator/combiner choices and their NAME=VALUE parameters."""
+    for option in reversed(_COMPONENT_OPTIONS):
+        f = option(f)
+    return f
+
+
+def component_kwargs(
+    learner: str, estimator: str | None, combiner: str, task_params: tuple[str, ...],
+    learner_params: tuple[str, ...], estimator_params: tuple[str, ...],
+    combiner_params: tuple[str, ...],
+) -> dict[str, Any]:  # fmt: skip
+    """The :func:`~infomotiv.experiments.run` arguments of :func:`component_options`."""
+    return {
+        "learner": learner, "estimator": estimator, "combiner": combiner,
+        "task_params": _params(task_params, "--task-param"),
+        "learner_params": _params(learner_params, "--learner-param"),
+        "estimator_params": _params(estimator_params, "--estimator-param"),
+        "combiner_params": _params(combiner_params, "--combiner-param"),
+    }  # fmt: skip
 
 
 @click.command("run")
@@ -48,13 +81,7 @@ def _params(items: tuple[str, ...], option: str) -> dict[str, Any]:
     show_default=True,
     help="Directory for <run_id>.npz / .json.",
 )
-@click.option("--learner", default="pgpe", show_default=True, help="Registered learner.")
-@click.option("--estimator", default=None, help="Registered estimator (default: the task's).")
-@click.option("--combiner", default="linear", show_default=True, help="Registered combiner.")
-@click.option("--task-param", "task_params", multiple=True, metavar="NAME=VALUE")
-@click.option("--learner-param", "learner_params", multiple=True, metavar="NAME=VALUE")
-@click.option("--estimator-param", "estimator_params", multiple=True, metavar="NAME=VALUE")
-@click.option("--combiner-param", "combiner_params", multiple=True, metavar="NAME=VALUE")
+@component_options
 @click.option("--save-every", type=int, default=100, show_default=True, help="Checkpoint period.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def run_command(
@@ -64,30 +91,18 @@ def run_command(
     batches: int,
     seed: int,
     out: Path,
-    learner: str,
-    estimator: str,
-    combiner: str,
-    task_params: tuple[str, ...],
-    learner_params: tuple[str, ...],
-    estimator_params: tuple[str, ...],
-    combiner_params: tuple[str, ...],
     save_every: int,
     quiet: bool,
+    **components: Any,
 ) -> None:
     """Learn TASK (e.g. cartpole-swingup) and write the per-batch record to --out."""
     from ..registry import PluginLoadError, UnknownNameError
     from .run import run, run_id
 
-    kwargs = {
-        "task_params": _params(task_params, "--task-param"),
-        "learner_params": _params(learner_params, "--learner-param"),
-        "estimator_params": _params(estimator_params, "--estimator-param"),
-        "combiner_params": _params(combiner_params, "--combiner-param"),
-    }
+    kwargs = component_kwargs(**components)
     try:
         res = run(
-            task=task, learner=learner, irf=None if irf == "none" else irf,
-            estimator=estimator, combiner=combiner, gamma=gamma, batches=batches,
+            task=task, irf=None if irf == "none" else irf, gamma=gamma, batches=batches,
             seed=seed, out=out, save_every=save_every, progress=not quiet, **kwargs,
         )  # fmt: skip
     except UnknownNameError as exc:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import click
 
-from .cli_run import _params
+from .cli_run import component_kwargs, component_options
 
 __all__ = ["sweep_command", "plot_command"]
 
@@ -36,17 +36,10 @@ __all__ = ["sweep_command", "plot_command"]
 )  # fmt: skip
 @click.option("--engine", default="joblib", show_default=True, help="serial, joblib or dask.")
 @click.option("--jobs", type=int, help="Processes for the joblib engine (default: all cores).")
-@click.option("--learner", default="pgpe", show_default=True)
-@click.option("--estimator", default=None, help="Registered estimator (default: the task's).")
-@click.option("--combiner", default="linear", show_default=True)
-@click.option("--task-param", "task_params", multiple=True, metavar="NAME=VALUE")
-@click.option("--learner-param", "learner_params", multiple=True, metavar="NAME=VALUE")
-@click.option("--estimator-param", "estimator_params", multiple=True, metavar="NAME=VALUE")
-@click.option("--combiner-param", "combiner_params", multiple=True, metavar="NAME=VALUE")
+@component_options
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def sweep_command(
-    task, irfs, gammas, seeds, batches, out, engine, jobs, learner, estimator, combiner,
-    task_params, learner_params, estimator_params, combiner_params, quiet,
+    task, irfs, gammas, seeds, batches, out, engine, jobs, quiet, **components
 ) -> None:  # fmt: skip
     """Run TASK over IRFs x gammas x seeds; every run is written to --out."""
     from ..registry import PluginLoadError, UnknownNameError
@@ -56,13 +49,9 @@ def sweep_command(
     gamma_values = list(gammas or (0.0, 0.0125, 0.025, 0.0375, 0.05))
     if seeds < 1:
         raise click.ClickException(f"--seeds must be >= 1, got {seeds}")
+    shared = component_kwargs(**components)
     configs = [
-        {"task": task, "irf": irf, "gamma": g, "seed": s, "batches": batches,
-         "learner": learner, "estimator": estimator, "combiner": combiner,
-         "task_params": _params(task_params, "--task-param"),
-         "learner_params": _params(learner_params, "--learner-param"),
-         "estimator_params": _params(estimator_params, "--estimator-param"),
-         "combiner_params": _params(combiner_params, "--combiner-param")}
+        {"task": task, "irf": irf, "gamma": g, "seed": s, "batches": batches, **shared}
         for irf in irf_values for g in gamma_values for s in range(seeds)
         if not (irf is None and g != 0.0)
     ]  # fmt: skip
