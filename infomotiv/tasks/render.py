@@ -24,12 +24,11 @@ import zlib
 from pathlib import Path
 from typing import Any
 
-import click
 import numpy as np
 
 from .._io import atomic_write
 
-__all__ = ["render_task", "render_command", "write_png"]
+__all__ = ["render_task", "write_png"]
 
 _BACKENDS = ("egl", "osmesa")
 
@@ -295,57 +294,3 @@ def render_task(
     reason = "; ".join(reasons) if reasons else "schematic requested"
     _schematic(task, theta_arr, out, width, height, "no OpenGL" if reasons else reason)
     return {"out": str(out), "method": "schematic", "reason": reason}
-
-
-@click.command("render")
-@click.argument("name")
-@click.option(
-    "--out",
-    "-o",
-    required=True,
-    type=click.Path(dir_okay=False),
-    help=".png picture or .gif video.",
-)
-@click.option("--wall-height", type=float, help="Trap wall height in m (hexapod-rescue).")
-@click.option(
-    "--theta",
-    "theta_file",
-    type=click.Path(exists=True, dir_okay=False),
-    help="Controller parameters (.npy, or text readable by numpy.loadtxt): show its episode.",
-)
-@click.option("--width", type=int, default=640, show_default=True)
-@click.option("--height", type=int, default=480, show_default=True)
-@click.option(
-    "--backend",
-    type=click.Choice(["auto", "mujoco", "schematic"]),
-    default="auto",
-    show_default=True,
-    help="auto: offscreen MuJoCo, else a schematic drawing.",
-)
-@click.option("--param", "params", multiple=True, metavar="NAME=VALUE", help="Task parameter.")
-def render_command(
-    name: str,
-    out: str,
-    wall_height: float | None,
-    theta_file: str | None,
-    width: int,
-    height: int,
-    backend: str,
-    params: tuple[str, ...],
-) -> None:
-    """Render task NAME (e.g. hexapod-rescue) to a PNG picture or a GIF video."""
-    from ..cli import parse_param  # lazy: cli imports this module
-
-    kw = dict(parse_param(p) for p in params)
-    if wall_height is not None:
-        kw["wall_height"] = wall_height
-    try:
-        theta = None
-        if theta_file is not None:
-            theta = np.load(theta_file) if theta_file.endswith(".npy") else np.loadtxt(theta_file)
-        res = render_task(name, out, theta=theta, width=width, height=height, backend=backend, **kw)
-    except (ValueError, TypeError, KeyError, RuntimeError, OSError) as exc:
-        raise click.ClickException(str(exc)) from exc
-    click.echo(f"wrote {res['out']} ({res['method']})")
-    if res["method"] == "schematic":
-        click.echo(f"OpenGL rendering unavailable, drew a schematic instead: {res['reason']}")

@@ -13,53 +13,9 @@ from typing import Any
 
 import click
 
-__all__ = ["run_command", "component_options", "component_kwargs"]
+from ._options import component_kwargs, component_options
 
-
-def _params(items: tuple[str, ...], option: str) -> dict[str, Any]:
-    from ..cli import parse_param
-
-    out: dict[str, Any] = {}
-    for text in items:
-        try:
-            name, value = parse_param(text)
-        except click.BadParameter as exc:
-            raise click.BadParameter(exc.format_message(), param_hint=option) from None
-        out[name] = value
-    return out
-
-
-_COMPONENT_OPTIONS = (
-    click.option("--learner", default="pgpe", show_default=True, help="Registered learner."),
-    click.option("--estimator", default=None, help="Registered estimator (default: the task's)."),
-    click.option("--combiner", default="linear", show_default=True, help="Registered combiner."),
-    click.option("--task-param", "task_params", multiple=True, metavar="NAME=VALUE"),
-    click.option("--learner-param", "learner_params", multiple=True, metavar="NAME=VALUE"),
-    click.option("--estimator-param", "estimator_params", multiple=True, metavar="NAME=VALUE"),
-    click.option("--combiner-param", "combiner_params", multiple=True, metavar="NAME=VALUE"),
-)
-
-
-def component_options(f):
-    """The learner/estimator/combiner choices and their NAME=VALUE parameters."""
-    for option in reversed(_COMPONENT_OPTIONS):
-        f = option(f)
-    return f
-
-
-def component_kwargs(
-    learner: str, estimator: str | None, combiner: str, task_params: tuple[str, ...],
-    learner_params: tuple[str, ...], estimator_params: tuple[str, ...],
-    combiner_params: tuple[str, ...],
-) -> dict[str, Any]:  # fmt: skip
-    """The :func:`~infomotiv.experiments.run` arguments of :func:`component_options`."""
-    return {
-        "learner": learner, "estimator": estimator, "combiner": combiner,
-        "task_params": _params(task_params, "--task-param"),
-        "learner_params": _params(learner_params, "--learner-param"),
-        "estimator_params": _params(estimator_params, "--estimator-param"),
-        "combiner_params": _params(combiner_params, "--combiner-param"),
-    }  # fmt: skip
+__all__ = ["run_command"]
 
 
 @click.command("run")
@@ -96,8 +52,8 @@ def run_command(
     **components: Any,
 ) -> None:
     """Learn TASK (e.g. cartpole-swingup) and write the per-batch record to --out."""
+    from ..experiments.run import run, run_id
     from ..registry import PluginLoadError, UnknownNameError
-    from .run import run, run_id
 
     kwargs = component_kwargs(**components)
     try:

@@ -1,13 +1,12 @@
-"""Command-line interface: a thin click layer over the Python API.
+"""``infomotiv estimate FILE --method binned``: information measures of a trace.
 
-``infomotiv estimate FILE --method binned`` prints the entropy and the
-one-step predictive information of a trace. Errors print one line to stderr
-and exit with status 1 (2 for usage errors).
+Prints the entropy and the one-step predictive information of a trace (or the
+measures named by ``--measure``). Errors print one line to stderr and exit with
+status 1 (2 for usage errors).
 """
 
 from __future__ import annotations
 
-import ast
 import json
 import math
 from importlib import resources
@@ -17,9 +16,10 @@ from typing import Any
 import click
 import numpy as np
 
-from ._io import save_npy, save_npz
+from .._io import save_npy, save_npz
+from ._options import parse_param
 
-__all__ = ["main", "load_trace", "parse_param", "EXAMPLE_TRACE"]
+__all__ = ["estimate_command", "load_trace", "EXAMPLE_TRACE"]
 
 #: The bundled example: a pole-angle trace of a swinging, driven pendulum.
 EXAMPLE_TRACE = "example_pole_angle.npy"
@@ -31,24 +31,6 @@ _MEASURES = {
     "cmi": "conditional_mutual_information",
     "te": "transfer_entropy",
 }
-
-
-def parse_param(text: str) -> tuple[str, Any]:
-    """``name=value`` with value read as a Python literal where possible."""
-    name, sep, raw = text.partition("=")
-    name = name.strip()
-    if not sep or not name.isidentifier():
-        raise click.BadParameter(f"expected name=value, got {text!r}", param_hint="--param")
-    raw = raw.strip()
-    lowered = raw.lower()
-    if lowered in ("true", "false"):
-        return name, lowered == "true"
-    if lowered in ("none", "null"):
-        return name, None
-    try:
-        return name, ast.literal_eval(raw)
-    except (ValueError, SyntaxError):
-        return name, raw
 
 
 def _parse_cols(text: str | None, option: str) -> list[int] | None:
@@ -128,13 +110,7 @@ def _example_path() -> Path:
     return Path(str(resources.files("infomotiv") / "data" / EXAMPLE_TRACE))
 
 
-@click.group()
-@click.version_option(package_name="infomotiv")
-def main() -> None:
-    """infomotiv: information-driven robot learning (Zahedi, Martius & Ay 2013)."""
-
-
-@main.command()
+@click.command("estimate")
 @click.argument("file", required=False, type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--method", "-m", default="binned", show_default=True, help="Registered estimator.")
 @click.option(
@@ -173,7 +149,7 @@ def main() -> None:
     help="Permutation test with N surrogates: print a p-value per measure (not entropy).",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def estimate(
+def estimate_command(
     file: Path | None,
     method: str,
     measure: tuple[str, ...],
@@ -198,8 +174,8 @@ def estimate(
     FILE holds shape (T,) or (T, d), time in rows. Without FILE the bundled
     example pole-angle trace is used.
     """
-    from . import estimators
-    from .registry import PluginLoadError, UnknownNameError
+    from .. import estimators
+    from ..registry import PluginLoadError, UnknownNameError
 
     try:
         est_params: dict[str, Any] = dict(parse_param(p) for p in params)
@@ -299,21 +275,3 @@ def _jsonable(v: Any) -> bool:
     except TypeError:
         return False
     return True
-
-
-from .tasks.render import render_command  # noqa: E402  (hexapod issue: `infomotiv render`)
-
-main.add_command(render_command)
-
-from .experiments.cli_run import run_command  # noqa: E402  (cart-pole issue: `infomotiv run`)
-
-main.add_command(run_command)
-
-from .experiments.cli_sweep import plot_command, sweep_command  # noqa: E402
-
-main.add_command(sweep_command)
-main.add_command(plot_command)
-
-
-if __name__ == "__main__":  # pragma: no cover
-    main()

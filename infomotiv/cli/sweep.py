@@ -1,10 +1,9 @@
-"""``infomotiv sweep`` and ``infomotiv plot``: thin layers over :func:`sweep` and
-:func:`plot_results`.
+"""``infomotiv sweep``: a grid of runs (thin layer over
+:func:`infomotiv.experiments.sweep`).
 
 ``infomotiv sweep cartpole-swingup --irf pi --irf entropy --gamma 0 --gamma 0.0125
 --seeds 10 --batches 2000 --out results/B`` runs the grid (resumable: rerun the
-same command after an interruption) and ``infomotiv plot results/B --out B.png``
-draws its learning curves.
+same command after an interruption).
 """
 
 from __future__ import annotations
@@ -13,9 +12,9 @@ from pathlib import Path
 
 import click
 
-from .cli_run import component_kwargs, component_options
+from ._options import component_kwargs, component_options
 
-__all__ = ["sweep_command", "plot_command"]
+__all__ = ["sweep_command"]
 
 
 @click.command("sweep")
@@ -42,8 +41,8 @@ def sweep_command(
     task, irfs, gammas, seeds, batches, out, engine, jobs, quiet, **components
 ) -> None:  # fmt: skip
     """Run TASK over IRFs x gammas x seeds; every run is written to --out."""
+    from ..experiments.sweep import sweep
     from ..registry import PluginLoadError, UnknownNameError
-    from .sweep import sweep
 
     irf_values = [None if i == "none" else i for i in (irfs or ("pi", "entropy"))]
     gamma_values = list(gammas or (0.0, 0.0125, 0.025, 0.0375, 0.05))
@@ -65,35 +64,3 @@ def sweep_command(
         raise click.ClickException(str(exc).splitlines()[0]) from None
     wall = sum(r.wall_time for r in results)
     click.echo(f"{out}: {len(results)} runs complete ({wall:.1f} s of run time)")
-
-
-@click.command("plot")
-@click.argument("results", type=click.Path(exists=True, file_okay=False, path_type=Path))
-@click.option(
-    "--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
-    help="Image file (.png, .pdf, .svg); default RESULTS/curves.png.",
-)  # fmt: skip
-@click.option(
-    "--metric", "metrics", multiple=True,
-    type=click.Choice(["r_ex", "r_in", "reward", "beta"]),
-    help="Panels (repeatable); default r_ex and r_in.",
-)  # fmt: skip
-@click.option("--by", default="irf,gamma", show_default=True, help="Config keys to group by.")
-@click.option("--smooth", type=int, default=50, show_default=True, help="Moving-average window.")
-@click.option("--title", default=None)
-def plot_command(results, out, metrics, by, smooth, title) -> None:
-    """Plot the learning curves of the complete runs in RESULTS."""
-    from .plot import plot_results
-    from .sweep import load_sweep
-
-    runs = load_sweep(results)
-    if not runs:
-        raise click.ClickException(f"no complete run records in {results}")
-    out = out or results / "curves.png"
-    keys = tuple(k.strip() for k in by.split(",") if k.strip())
-    try:
-        plot_results(runs, out=out, metrics=metrics or ("r_ex", "r_in"), by=keys,
-                     smooth=max(1, smooth), title=title)  # fmt: skip
-    except (ValueError, OSError) as exc:
-        raise click.ClickException(str(exc).splitlines()[0]) from None
-    click.echo(f"{out}: {len(runs)} runs")
