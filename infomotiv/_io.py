@@ -17,14 +17,21 @@ from typing import IO, Any
 
 import numpy as np
 
-__all__ = ["atomic_write", "file_mode", "save_npy", "save_npz", "write_json", "write_text"]
+__all__ = [
+    "atomic_write", "file_mode", "save_npy", "save_npz", "temp_target", "write_json", "write_text",
+]  # fmt: skip
+
+# atomic_write's temporary files: ".<target name>.<random>.tmp" in the target's directory
+_TMP_PREFIX, _TMP_SUFFIX = ".", ".tmp"
 
 
 def atomic_write(path: str | Path, write: Callable[[IO[bytes]], None]) -> Path:
     """Call ``write(f)`` on a temporary binary file, then move it to ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(
+        prefix=f"{_TMP_PREFIX}{path.name}.", suffix=_TMP_SUFFIX, dir=path.parent
+    )
     try:
         # mkstemp makes 0600 files; give the result the mode open() would have
         os.chmod(tmp, file_mode())
@@ -40,6 +47,19 @@ def atomic_write(path: str | Path, write: Callable[[IO[bytes]], None]) -> Path:
             pass
         raise
     return path
+
+
+def temp_target(name: str) -> str | None:
+    """The target file name of a temporary file of :func:`atomic_write`, else None.
+
+    A writer killed mid-write (SIGKILL, power loss) leaves its temporary file
+    behind; this recognises them for cleaning.
+    """
+    if not (name.startswith(_TMP_PREFIX) and name.endswith(_TMP_SUFFIX)):
+        return None
+    inner = name[len(_TMP_PREFIX) : -len(_TMP_SUFFIX)]
+    target, sep, rand = inner.rpartition(".")
+    return target if sep and target and rand else None
 
 
 def file_mode() -> int:

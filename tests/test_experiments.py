@@ -105,13 +105,17 @@ def test_interrupted_run_leaves_last_checkpoint_intact(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         experiments.run(irf="pi", batches=50, seed=0, out=tmp_path, save_every=10, progress=stop)
     files = sorted(p.name for p in tmp_path.iterdir())
-    assert [f.rsplit(".", 1)[1] for f in files] == ["ckpt", "json", "npz"]  # no .tmp left
-    part = experiments.load_result(tmp_path / files[1])
+    # no .tmp and no lock left; the checkpoint is npz + JSON (no pickle)
+    assert [f.split(".", 1)[1] for f in files] == ["ckpt.json", "ckpt.npz", "json", "npz"]
+    for f in files:
+        if f.endswith(".npz"):
+            np.load(tmp_path / f, allow_pickle=False)
+    part = experiments.load_result(tmp_path / files[2])
     assert part.batches_done == 20 and not part.complete and len(part.r_ex) == 20
     full = experiments.run(irf="pi", batches=50, seed=0, out=tmp_path, save_every=10)
     np.testing.assert_array_equal(full.r_ex[:20], part.r_ex)
-    assert experiments.load_result(tmp_path / files[1]).complete
-    assert not (tmp_path / files[0]).exists()  # the checkpoint is gone once complete
+    assert experiments.load_result(tmp_path / files[2]).complete
+    assert sorted(p.name for p in tmp_path.iterdir()) == files[2:]  # checkpoint gone
 
 
 def test_resumed_run_is_bit_identical_to_an_uninterrupted_one(tmp_path):
@@ -134,7 +138,7 @@ def test_resumed_run_is_bit_identical_to_an_uninterrupted_one(tmp_path):
     # checkpoints never replace the complete record that is there
     with pytest.raises(KeyboardInterrupt):
         experiments.run(**kw, out=tmp_path / "a", progress=stop, resume=False)
-    kept = experiments.load_result(next((tmp_path / "a").glob("*.json")))
+    (kept,) = experiments.load_sweep(tmp_path / "a")
     assert kept.complete
     np.testing.assert_array_equal(kept.r_ex, fresh.r_ex)
 

@@ -25,30 +25,25 @@ def test_grid_is_the_cartesian_product():
 
 @pytest.mark.parametrize("engine", ["serial", "joblib"])
 def test_sweep_equals_individual_runs(tmp_path, engine):
-    res = experiments.sweep(
-        tmp_path / engine,
-        engine=engine,
-        n_jobs=2,
-        progress=False,
-        irf=["pi", "entropy"],
-        gamma=[0.0, 0.05],
-        seed=range(2),
-        **SMALL,
-    )
-    assert len(res) == 8
-    for r, cfg in zip(
-        res,
-        experiments.grid(irf=["pi", "entropy"], gamma=[0.0, 0.05], seed=range(2), **SMALL),
-        strict=True,
-    ):
-        assert (r.config["irf"], r.config["gamma"], r.config["seed"]) == (
-            cfg["irf"],
-            cfg["gamma"],
-            cfg["seed"],
-        )
+    axes = dict(irf=["pi", "entropy"], gamma=[0.0, 0.05], seed=range(2), **SMALL)
+    res = experiments.sweep(tmp_path / engine, engine=engine, n_jobs=2, progress=False, **axes)
+    # the gamma = 0 runs learn from R_ex alone: one shared run per seed for both IRFs
+    assert len(res) == 6
+    got = {(str(r.config["irf"]), r.config["gamma"], r.config["seed"]): r for r in res}
+    assert sorted(got) == [("['entropy', 'pi']", 0.0, 0), ("['entropy', 'pi']", 0.0, 1),
+                           ("entropy", 0.05, 0), ("entropy", 0.05, 1),
+                           ("pi", 0.05, 0), ("pi", 0.05, 1)]  # fmt: skip
+    for cfg in experiments.grid(**axes):
         alone = experiments.run(**cfg)
+        if cfg["gamma"] == 0.0:
+            r = got[("['entropy', 'pi']", 0.0, cfg["seed"])]
+            np.testing.assert_array_equal(r.r_in_by_irf[cfg["irf"]], alone.r_in)
+            np.testing.assert_array_equal(r.reward, alone.reward)
+        else:
+            r = got[(cfg["irf"], cfg["gamma"], cfg["seed"])]
+            np.testing.assert_array_equal(r.r_in, alone.r_in)
         np.testing.assert_array_equal(r.r_ex, alone.r_ex)
-        np.testing.assert_array_equal(r.r_in, alone.r_in)
+        np.testing.assert_array_equal(r.mu, alone.mu)
 
 
 def test_sweep_is_resumable_and_skips_complete_runs(tmp_path):
@@ -94,6 +89,7 @@ def test_plot_writes_an_image_with_one_curve_per_group(tmp_path):
         tmp_path,
         engine="serial",
         progress=False,
+        share=False,  # one run per (irf, gamma, seed), the gamma = 0 ones too
         irf=["pi", "entropy"],
         gamma=[0.0, 0.05],
         seed=range(2),

@@ -9,7 +9,8 @@ as they complete; its own overhead (a few ms per task) does not matter.
   ``n_jobs`` of them (default: every core).
 * ``"dask"``: a Dask distributed cluster, ``Client(address)`` or a given
   ``client`` (with dask-jobqueue or dask-kubernetes this is SLURM, PBS or
-  Kubernetes); ``pip install "infomotiv[cluster]"``.
+  Kubernetes), or a LocalCluster started for the sweep;
+  ``pip install "infomotiv[cluster]"``. See docs/experiments.md.
 
 Engines are found through the registry ``infomotiv.experiments.engines``
 (entry-point group ``infomotiv.engines``), so a plugin can add another one
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import abc
 import os
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
@@ -107,26 +109,53 @@ class DaskEngine(Engine):
     Parameters
     ----------
     address : str, optional
-        Scheduler address for ``dask.distributed.Client(address)``; without it
-        (and without ``client``) a local cluster is started.
+        Scheduler address for ``dask.distributed.Client(address)`` (e.g.
+        ``"tcp://10.0.0.5:8786"``, or ``cluster.scheduler_address`` of a
+        dask-jobqueue ``SLURMCluster``). Without it (and without ``client``) a
+        LocalCluster of ``n_workers`` processes with one thread each is
+        started for the sweep, and stderr says so.
     client : dask.distributed.Client, optional
         An existing client (e.g. on a dask-jobqueue SLURMCluster).
+    n_workers : int, optional
+        Workers of the LocalCluster (default: every core).
     """
 
     name = "dask"
 
-    def __init__(self, address: str | None = None, client: Any = None) -> None:
+    def __init__(
+        self, address: str | None = None, client: Any = None, n_workers: int | None = None
+    ) -> None:
         self.address = address
         self.client = client
+        self.n_workers = n_workers
+        if n_workers is not None:
+            check_int(n_workers, "n_workers", minimum=1)
 
-    def map_unordered(self, fn, items):
+    def _connect(self) -> tuple[Any, Any]:
+        """The client to use and the LocalCluster started for it (or None)."""
         try:
-            from dask.distributed import Client, as_completed
+            from dask.distributed import Client, LocalCluster
         except ImportError as exc:
             raise ImportError(
                 'engine "dask" needs dask.distributed: pip install "infomotiv[cluster]"'
             ) from exc
-        client = self.client or Client(self.address)
+        if self.client is not None:
+            return self.client, None
+        if self.address is not None:
+            return Client(self.address), None
+        n = self.n_workers or os.cpu_count() or 1
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True)
+        print(
+            f"dask: no scheduler address given; started a LocalCluster of {n} worker "
+            f"processes at {cluster.scheduler_address} (dashboard {cluster.dashboard_link})",
+            file=sys.stderr,
+        )
+        return Client(cluster), cluster
+
+    def map_unordered(self, fn, items):
+        from dask.distributed import as_completed
+
+        client, cluster = self._connect()
         try:
             task = _Indexed(fn)
             futures = client.map(task, list(enumerate(items)), pure=False)
@@ -135,6 +164,8 @@ class DaskEngine(Engine):
         finally:
             if self.client is None:
                 client.close()
+            if cluster is not None:
+                cluster.close()
 
 
 registry: Registry[Engine] = Registry("engine", "infomotiv.engines", base=Engine)

@@ -23,27 +23,30 @@ Per batch n (Zahedi, Martius & Ay 2013, sec. "Cart-Pole Swing-Up"):
 
 The result holds per-batch means over the batch's rollouts of R_ex, R_in and
 R, the weight beta of each batch, the best policy (highest R_ex of any
-evaluated policy) and the wall time.
+evaluated policy) and the wall time. With gamma = 0 the learner sees R_ex
+alone, so one run serves every IRF: ``irf=["entropy", "pi"]`` logs the R_in of
+each without letting it act. Records, checkpoints and locks are kept by
+:mod:`.store`.
 """
 
 from __future__ import annotations
 
-import hashlib
 import inspect
-import json
 import math
-import pickle
+import sys
+import threading
 import time
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .. import combiners, estimators, learners, tasks
-from .._io import atomic_write, save_npz, write_json
 from .._validation import check_choice, check_int, check_real
+from . import store
+from .store import RunResult, load_result, run_id, save_result
 
 __all__ = ["RunResult", "run", "save_result", "load_result", "run_id", "IRFS", "PAPER_PGPE"]
 
@@ -53,75 +56,10 @@ IRFS = ("pi", "entropy", None)
 PAPER_PGPE: dict[str, Any] = {"alpha": 0.1, "sigma_init": 5.0, "m_init": -math.inf, "rollouts": 2}
 #: default batches (the paper: B = 10000)
 PAPER_BATCHES = 10000
+#: seconds the first batch may take before "compiling (first run only)" is shown
+_COMPILE_NOTICE_AFTER = 2.0
 
-_ARRAYS = ("r_ex", "r_in", "reward", "beta", "best_theta", "mu", "sigma")
-
-
-@dataclass
-class RunResult:
-    """Record of one run.
-
-    Attributes
-    ----------
-    r_ex, r_in, reward, beta : ndarray, shape (batches_done,)
-        Per batch: means over the batch's rollouts of the extrinsic reward,
-        the (normalised) intrinsic reward and the combined reward, and the
-        combiner's weight (beta for the linear combiner).
-    best_theta : ndarray, shape (n_params,)
-        The evaluated policy with the highest R_ex (first one on ties).
-    best_r_ex : float
-        Its R_ex.
-    mu, sigma : ndarray
-        The learner's search distribution after the last batch.
-    wall_time : float
-        Seconds spent in the run.
-    config : dict
-        The run's canonical configuration (JSON-able), see :func:`run_id`.
-    batches_done : int
-        Completed batches (less than ``config["batches"]`` for a checkpoint).
-    """
-
-    r_ex: np.ndarray
-    r_in: np.ndarray
-    reward: np.ndarray
-    beta: np.ndarray
-    best_theta: np.ndarray
-    best_r_ex: float
-    mu: np.ndarray
-    sigma: np.ndarray
-    wall_time: float
-    config: dict[str, Any] = field(default_factory=dict)
-    batches_done: int = 0
-
-    @property
-    def complete(self) -> bool:
-        return self.batches_done >= int(self.config.get("batches", self.batches_done))
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
-        return repr(value)  # JSON has no inf; "-inf" reads back with float()
-    if isinstance(value, np.generic):
-        return _jsonable(value.item())
-    if isinstance(value, np.ndarray):
-        return [_jsonable(v) for v in value.tolist()]
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if value is None or isinstance(value, (bool, int, float, str)):
-        return value
-    return repr(value)
-
-
-def run_id(config: dict[str, Any]) -> str:
-    """A readable, content-addressed name of a run configuration."""
-    canon = json.dumps(_jsonable(config), sort_keys=True, separators=(",", ":"))
-    digest = hashlib.sha256(canon.encode()).hexdigest()[:10]
-    irf = config.get("irf") or "none"
-    return (
-        f"{config.get('task')}-{irf}-gamma{config.get('gamma'):g}-seed{config.get('seed')}-{digest}"
-    )
+_jsonable = store.jsonable  # kept for callers of the earlier private name
 
 
 def _accepts(factory: Any, name: str) -> bool:
@@ -138,6 +76,28 @@ def _check_params(value: Any, name: str) -> dict[str, Any]:
     if not isinstance(value, dict):
         raise TypeError(f"{name} must be a dict of keyword parameters, got {value!r}")
     return dict(value)
+
+
+def _check_irf(irf: Any, gamma: float) -> str | list[str] | None:
+    """One IRF name (or None), or a sorted list of them for a shared gamma = 0 run."""
+    if not isinstance(irf, (list, tuple)):
+        check_choice(irf, "irf", IRFS)
+        if irf is None and gamma != 0.0:
+            raise ValueError(f"irf=None means no intrinsic reward: gamma must be 0, got {gamma}")
+        return irf
+    names = sorted(set(irf), key=str)
+    for name in names:
+        check_choice(name, "irf", IRFS[:-1])
+    if not names:
+        raise ValueError("irf is an empty list; give an IRF name, a list of them or None")
+    if len(names) == 1:
+        return names[0]  # the same run (and run_id) as irf=<that name>
+    if gamma != 0.0:
+        raise ValueError(
+            f"a list of IRFs ({names}) is a shared run learning from R_ex alone: "
+            f"gamma must be 0, got {gamma}"
+        )
+    return names
 
 
 def _make_irf(
@@ -178,7 +138,7 @@ def _make_irf(
 def run(
     task: str | tasks.Task = "cartpole-swingup",
     learner: str = "pgpe",
-    irf: str | None = "pi",
+    irf: str | Sequence[str] | None = "pi",
     estimator: str | None = None,
     combiner: str = "linear",
     gamma: float = 0.0,
@@ -192,6 +152,8 @@ def run(
     save_every: int = 100,
     progress: bool | Callable[[int, int], None] = False,
     resume: bool = True,
+    threads: int | None = None,
+    wait: bool = True,
 ) -> RunResult:
     """Run ``batches`` learning batches and return the per-batch record.
 
@@ -203,7 +165,10 @@ def run(
         alpha 0.1, sigma_init 5, m_init -inf, 2 rollouts); ``learner_params``
         override them. ``n_params`` comes from the
         task and ``seed`` from this function.
-    irf : "pi", "entropy" or None (no intrinsic reward; then gamma must be 0).
+    irf : "pi", "entropy", None (no intrinsic reward; then gamma must be 0), or
+        a list of IRFs with gamma = 0: one run learning from R_ex alone that
+        logs the R_in of each (``r_in_by_irf``; ``r_in`` is the first in sorted
+        order), shared by the gamma = 0 cells of every IRF of a sweep.
     estimator : registered estimator for the IRF; default the task's
         ``irf_estimator`` (cart-pole: "binned", 30 bins; hexapods: "pairwise",
         20 pairs of 10 x 10 bins). The intrinsic columns are mapped from the
@@ -214,16 +179,26 @@ def run(
         where it takes one, ``scale = task.reward_scale``, plus ``combiner_params``.
     gamma : the IRF's weight gamma (the paper: 0 to 5 %, i.e. 0 to 0.05).
     batches : number of learning batches; default the task's ``paper_batches``
-        (cart-pole: 10000).
+        (cart-pole: 10000); a task without one (a rescue wall height the paper
+        did not run) needs it given.
     seed : seeds the learner (and the tasks' start perturbation seeds).
     out : directory; if given, the record is written there (atomically, as
-        ``<run_id>.npz`` + ``.json``) every ``save_every`` batches and at the end.
+        ``<run_id>.npz`` + ``.json``) every ``save_every`` batches and at the
+        end, under the lock ``<run_id>.lock`` (see :class:`.store.RunLock`).
     progress : True for a tqdm progress bar, or a callable ``f(done, total)``.
     resume : with ``out``, return a complete record of the same configuration
         found there instead of recomputing it, and continue an interrupted run
-        from its last checkpoint (``<run_id>.ckpt``: the learner's state_dict,
-        the seed generator and the record so far); the result is bit-identical
-        to an uninterrupted run. ``False`` always starts afresh.
+        from its last checkpoint (``<run_id>.ckpt.npz`` + ``.ckpt.json``: the
+        learner's state_dict, the seed generator and the record so far); the
+        result is bit-identical to an uninterrupted run. ``False`` always
+        starts afresh. A damaged record is reported (one warning line) and
+        the run redone.
+    threads : threads of the run's numba kernels, BLAS (through threadpoolctl
+        where installed) and the task's parallel episodes; default: unchanged
+        (all cores). Does not change the numbers, so it is not part of the
+        configuration.
+    wait : with ``out``, when another process holds the run's lock: wait for
+        it and return its record (True), or raise :class:`.store.RunLocked`.
 
     Returns
     -------
@@ -232,9 +207,9 @@ def run(
     gamma = check_real(gamma, "gamma")
     seed = check_int(seed, "seed", minimum=0)
     save_every = check_int(save_every, "save_every", minimum=1)
-    check_choice(irf, "irf", IRFS)
-    if irf is None and gamma != 0.0:
-        raise ValueError(f"irf=None means no intrinsic reward: gamma must be 0, got {gamma}")
+    irf = _check_irf(irf, gamma)
+    if threads is not None:
+        threads = check_int(threads, "threads", minimum=1)
     for name, value in (("learner", learner), ("estimator", estimator), ("combiner", combiner)):
         if not isinstance(value, str) and not (name == "estimator" and value is None):
             raise TypeError(f"{name} must be a registered name (str), got {value!r}")
@@ -246,7 +221,12 @@ def run(
     the_task = tasks.get(task, **task_params)
     task_name = task if isinstance(task, str) else (the_task.name or type(the_task).__name__)
     if batches is None:
-        batches = getattr(the_task, "paper_batches", None) or PAPER_BATCHES
+        batches = getattr(the_task, "paper_batches", PAPER_BATCHES)
+        if batches is None:
+            shown = ", ".join(f"{k}={v!r}" for k, v in the_task.get_params().items())
+            raise ValueError(
+                f"task {task_name} ({shown}) has no paper batch count: give batches"
+            )
     batches = check_int(batches, "batches", minimum=1)
     lp = dict(getattr(the_task, "paper_pgpe", PAPER_PGPE)) if learner == "pgpe" else {}
     lp.update(learner_params)
@@ -256,7 +236,12 @@ def run(
         cp["scale"] = the_task.reward_scale
     cp.update(combiner_params)
     comb = combiners.get(combiner, **cp)
-    irf_fn, estimator, estimator_params = _make_irf(irf, the_task, estimator, estimator_params)
+    irf_names = irf if isinstance(irf, list) else [irf]
+    irf_fns = []
+    for name in irf_names:
+        fn, est_name, est_params = _make_irf(name, the_task, estimator, estimator_params)
+        irf_fns.append(fn)
+    estimator, estimator_params = est_name, est_params
 
     config = {
         "task": task_name, "task_params": the_task.get_params(), "learner": learner,
@@ -264,163 +249,173 @@ def run(
         "estimator_params": estimator_params, "combiner": combiner, "combiner_params": cp,
         "gamma": gamma, "batches": batches, "seed": seed,
     }  # fmt: skip
-    config = _jsonable(config)
-    out_path = None if out is None else Path(out) / run_id(config)
+    config = store.jsonable(config)
+    name = run_id(config)
+    base = None if out is None else Path(out) / name
 
-    r_ex = np.zeros(batches)
-    r_in = np.zeros(batches)
-    reward = np.zeros(batches)
-    beta = np.zeros(batches)
+    # per batch: R_ex, R (combined), beta, and the R_in of each IRF (row i: irf_names[i])
+    r_ex, reward, beta = np.zeros(batches), np.zeros(batches), np.zeros(batches)
+    r_in = np.zeros((len(irf_names), batches))
     best_theta = np.asarray(opt.mu, dtype=np.float64).copy()
     best_r_ex = -math.inf
     # task seeds: only used by tasks with a start perturbation
     seed_rng = np.random.default_rng([seed, 0x7A5C])
     start, wall_before = 0, 0.0
     keep_complete = False  # never overwrite a complete record with a partial one
-    if out_path is not None:
-        done = _load_complete(out_path, config)
+    lock = None
+    if base is not None:
+        done = store.load_complete(base, config)
         if done is not None and resume:
             return done
         keep_complete = done is not None
-    if out_path is not None and resume:
-        ckpt = _load_checkpoint(out_path, config)
-        if ckpt is not None:
-            start, wall_before = ckpt["done"], ckpt["wall_time"]
-            for name, arr in (("r_ex", r_ex), ("r_in", r_in), ("reward", reward), ("beta", beta)):
-                arr[:start] = ckpt[name]
-            best_theta, best_r_ex = ckpt["best_theta"], ckpt["best_r_ex"]
-            opt.load_state_dict(ckpt["learner"])
-            seed_rng.bit_generator.state = ckpt["seed_rng"]
-
-    bar = None
-    callback = progress if callable(progress) else None
-    if progress is True:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=batches, initial=start, desc=run_id(config)[:40], unit="batch")
-    t0 = time.perf_counter()
-
-    def record(done: int) -> RunResult:
-        return RunResult(
-            r_ex=r_ex[:done].copy(), r_in=r_in[:done].copy(), reward=reward[:done].copy(),
-            beta=beta[:done].copy(), best_theta=best_theta.copy(), best_r_ex=float(best_r_ex),
-            mu=np.asarray(opt.mu), sigma=np.asarray(opt.sigma),
-            wall_time=wall_before + time.perf_counter() - t0, config=config, batches_done=done,
-        )  # fmt: skip
-
-    def checkpoint(done: int) -> None:
-        res = record(done)
-        if not keep_complete:
-            save_result(res, out_path)
-        state = {
-            "config": config, "done": done, "wall_time": res.wall_time,
-            "r_ex": res.r_ex, "r_in": res.r_in, "reward": res.reward, "beta": res.beta,
-            "best_theta": res.best_theta, "best_r_ex": res.best_r_ex,
-            "learner": opt.state_dict(), "seed_rng": seed_rng.bit_generator.state,
-        }  # fmt: skip
-        atomic_write(_ckpt_path(out_path), lambda f: pickle.dump(state, f, protocol=5))
-
+        base.parent.mkdir(parents=True, exist_ok=True)
+        lock = store.RunLock(base)
+        if lock.acquire(wait=wait):  # another process computed it meanwhile
+            done = store.load_complete(base, config)
+            if done is not None and resume:
+                lock.release()
+                return done
+            keep_complete = done is not None
     try:
-        for n in range(start, batches):
+        if base is not None:
+            store.clean_temp(base.parent, only=name)  # a killed writer's, of this run
+        if base is not None and resume:
+            ckpt = store.load_checkpoint(base, config)
+            if ckpt is not None:
+                start, wall_before = ckpt["done"], ckpt["wall_time"]
+                r_ex[:start], r_in[:, :start] = ckpt["r_ex"], ckpt["r_in"]
+                reward[:start], beta[:start] = ckpt["reward"], ckpt["beta"]
+                best_theta, best_r_ex = ckpt["best_theta"], ckpt["best_r_ex"]
+                opt.load_state_dict(ckpt["learner"])
+                seed_rng.bit_generator.state = ckpt["seed_rng"]
+        t0 = time.perf_counter()
+
+        def record(done: int) -> RunResult:
+            by_irf = {} if len(irf_names) == 1 else {
+                k: r_in[i, :done].copy() for i, k in enumerate(irf_names)
+            }  # fmt: skip
+            return RunResult(
+                r_ex=r_ex[:done].copy(), r_in=r_in[0, :done].copy(),
+                reward=reward[:done].copy(), beta=beta[:done].copy(),
+                best_theta=best_theta.copy(), best_r_ex=float(best_r_ex),
+                mu=np.asarray(opt.mu), sigma=np.asarray(opt.sigma),
+                wall_time=wall_before + time.perf_counter() - t0, config=config,
+                batches_done=done, r_in_by_irf=by_irf,
+            )  # fmt: skip
+
+        def checkpoint(done: int) -> None:
+            res = record(done)
+            if not keep_complete:
+                save_result(res, base)
+            store.save_checkpoint(base, {
+                "config": config, "done": done, "wall_time": res.wall_time,
+                "r_ex": res.r_ex, "r_in": r_in[:, :done].copy(), "reward": res.reward,
+                "beta": res.beta, "best_theta": res.best_theta, "best_r_ex": res.best_r_ex,
+                "learner": opt.state_dict(), "seed_rng": seed_rng.bit_generator.state,
+            })  # fmt: skip
+
+        def batch(n: int) -> None:
+            """One batch of the paper's algorithm (steps 1-5 of the module docstring)."""
+            nonlocal best_r_ex, best_theta
             thetas = opt.ask()
             seeds = seed_rng.integers(0, 2**31 - 1, thetas.shape[0]).tolist()
-            eps = the_task.evaluate_batch(thetas, seeds)
+            eps = evaluate(thetas, seeds)
             ex = np.array([e.r_ex for e in eps])
-            inn = (
-                np.zeros(len(eps)) if irf_fn is None else np.array([irf_fn(e.sensors) for e in eps])
-            )
-            rew = np.asarray(comb(ex, inn, batch=n), dtype=np.float64)
+            inn = np.array([
+                np.zeros(len(eps)) if fn is None else [fn(e.sensors) for e in eps]
+                for fn in irf_fns
+            ])  # fmt: skip
+            rew = np.asarray(comb(ex, inn[0], batch=n), dtype=np.float64)
             opt.tell(rew)
             k = int(np.argmax(ex))
             if ex[k] > best_r_ex:
                 best_r_ex = float(ex[k])
                 best_theta = thetas[k].copy()
-            r_ex[n], r_in[n], reward[n] = ex.mean(), inn.mean(), rew.mean()
-            beta[n] = comb.weight(n)
-            if bar is not None:
-                bar.update(1)
-            if callback is not None:
-                callback(n + 1, batches)
-            if out_path is not None and (n + 1) % save_every == 0 and n + 1 < batches:
-                checkpoint(n + 1)
+            r_ex[n], reward[n], beta[n] = ex.mean(), rew.mean(), comb.weight(n)
+            r_in[:, n] = inn.mean(axis=1)
+
+        evaluate = _evaluator(the_task, threads)
+        with _thread_limits(threads):
+            bar = None
+            callback = progress if callable(progress) else None
+            try:
+                for n in range(start, batches):
+                    if bar is None and progress is True:
+                        with _compile_notice():
+                            batch(n)
+                        bar = _bar(batches, n + 1, name)  # started after the compilation
+                    else:
+                        batch(n)
+                        if bar is not None:
+                            bar.update(1)
+                    if callback is not None:
+                        callback(n + 1, batches)
+                    if lock is not None:
+                        lock.refresh()
+                    if base is not None and (n + 1) % save_every == 0 and n + 1 < batches:
+                        checkpoint(n + 1)
+            finally:
+                if bar is not None:
+                    bar.close()
+        res = record(batches)
+        if base is not None:
+            save_result(res, base)
+            store.remove_checkpoint(base)
+        return res
     finally:
-        if bar is not None:
-            bar.close()
-    res = record(batches)
-    if out_path is not None:
-        save_result(res, out_path)
-        _ckpt_path(out_path).unlink(missing_ok=True)
-    return res
+        if lock is not None:
+            lock.release()
 
 
-def _ckpt_path(base: Path) -> Path:
-    return base.with_name(base.name + ".ckpt")
+def _evaluator(task: tasks.Task, threads: int | None) -> Callable[..., list]:
+    """``task.evaluate_batch``, on ``threads`` threads where the task takes ``n_jobs``."""
+    if threads is not None and _accepts(task.evaluate_batch, "n_jobs"):
+        return lambda thetas, seeds: task.evaluate_batch(thetas, seeds, n_jobs=threads)
+    return task.evaluate_batch
 
 
-def _load_complete(base: Path, config: dict[str, Any]) -> RunResult | None:
+@contextmanager
+def _thread_limits(threads: int | None) -> Iterator[None]:
+    """numba's and (with threadpoolctl) BLAS's threads limited to ``threads``."""
+    if threads is None:
+        yield
+        return
+    import numba
+
+    before = numba.get_num_threads()
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
     try:
-        res = load_result(base)
-    except (FileNotFoundError, ValueError, KeyError, OSError):
-        return None
-    return res if res.complete and res.config == config else None
+        try:
+            from threadpoolctl import threadpool_limits
+        except ImportError:  # pragma: no cover - threadpoolctl comes with scikit-learn
+            yield
+        else:
+            with threadpool_limits(limits=threads):
+                yield
+    finally:
+        numba.set_num_threads(before)
 
 
-def _load_checkpoint(base: Path, config: dict[str, Any]) -> dict[str, Any] | None:
-    """The checkpoint of this configuration, if one is there (our own pickle)."""
-    path = _ckpt_path(base)
-    if not path.exists():
-        return None
-    with open(path, "rb") as f:
-        state = pickle.load(f)
-    return state if state.get("config") == config else None
+@contextmanager
+def _compile_notice() -> Iterator[None]:
+    """Say "compiling (first run only)" on stderr if the first batch takes a while.
 
-
-def save_result(res: RunResult, path: str | Path) -> Path:
-    """Write ``res`` atomically as ``path.npz`` (arrays) and ``path.json`` (the rest).
-
-    The .npz is written first, then the .json; each appears complete or not
-    at all, and an interrupted write leaves the previous files intact.
-    Returns the .npz path.
+    numba compiles the kernels on first use (about 14 s) and caches them; a
+    progress bar started before that would show an ETA of hours.
     """
-    path = Path(path)
-    base = path.with_suffix("") if path.suffix in (".npz", ".json") else path
-    npz = base.with_name(base.name + ".npz")
-    arrays = {k: np.asarray(getattr(res, k), dtype=np.float64) for k in _ARRAYS}
-    save_npz(npz, **arrays)
-    meta = {
-        "best_r_ex": _jsonable(float(res.best_r_ex)),
-        "wall_time": float(res.wall_time),
-        "batches_done": int(res.batches_done),
-        "complete": bool(res.complete),
-        "config": res.config,
-        "summary": {
-            "final_r_ex": float(res.r_ex[-1]) if len(res.r_ex) else None,
-            "mean_r_ex_last_10pc": float(res.r_ex[-max(1, len(res.r_ex) // 10) :].mean())
-            if len(res.r_ex)
-            else None,
-        },
-    }
-    write_json(base.with_name(base.name + ".json"), meta)
-    return npz
+    def notice() -> None:
+        print("compiling (first run only) ...", file=sys.stderr, flush=True)
+
+    timer = threading.Timer(_COMPILE_NOTICE_AFTER, notice)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
 
 
-def load_result(path: str | Path) -> RunResult:
-    """Read a result written by :func:`save_result` (``path`` with or without suffix)."""
-    path = Path(path)
-    base = path.with_suffix("") if path.suffix in (".npz", ".json") else path
-    npz = base.with_name(base.name + ".npz")
-    meta_path = base.with_name(base.name + ".json")
-    if not npz.exists() or not meta_path.exists():
-        raise FileNotFoundError(
-            f"no saved run at {base} (expected {npz.name} and {meta_path.name})"
-        )
-    with np.load(npz, allow_pickle=False) as z:
-        arrays = {k: z[k] for k in _ARRAYS}
-    meta = json.loads(meta_path.read_text())
-    return RunResult(
-        **arrays,
-        best_r_ex=float(meta["best_r_ex"]),
-        wall_time=float(meta["wall_time"]),
-        config=meta["config"],
-        batches_done=int(meta["batches_done"]),
-    )
+def _bar(total: int, initial: int, name: str) -> Any:
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, initial=initial, desc=name[:40], unit="batch")

@@ -9,23 +9,33 @@
 Every run writes its own content-addressed record (``<run_id>.npz/.json``,
 atomically) into ``out``, so a sweep is idempotent and resumable: complete runs
 are loaded instead of recomputed, interrupted ones continue from their
-checkpoint, on whichever engine (:mod:`.engines`) runs them.
+checkpoint, on whichever engine (:mod:`.engines`) runs them. A run being
+computed by another sweep on the same folder (its lock is held) is skipped and
+loaded at the end. The gamma = 0 runs learn from R_ex alone, so a grid with
+several IRFs computes them once per setting (``run(irf=[...], gamma=0)``
+logging the R_in of each): irf = {pi, entropy} x gamma = {0, 0.0125} x 3 seeds
+is 9 runs. Each sweep writes the manifest ``out/sweep.json``
+(:func:`.store.write_manifest`).
 """
 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Mapping
+import json
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from . import engines as engines_mod
-from .run import RunResult, load_result, run
+from . import store
+from .run import RunResult, run
 
-__all__ = ["grid", "sweep", "load_sweep"]
+__all__ = ["grid", "sweep", "load_sweep", "share_gamma0", "flatten"]
 
 # run() arguments that are dicts by nature: a dict there is a value, not an axis
 _DICT_ARGS = ("task_params", "learner_params", "estimator_params", "combiner_params")
+# run() arguments that do not change a run's numbers (not axes, not in the manifest)
+_NOT_SETTINGS = ("out", "progress", "threads", "wait", "save_every", "resume")
 
 
 def grid(**axes: Any) -> list[dict[str, Any]]:
@@ -50,50 +60,138 @@ def grid(**axes: Any) -> list[dict[str, Any]]:
     return [{**fixed, **dict(zip(names, combo, strict=True))} for combo in combos]
 
 
-def _run_one(kwargs: dict[str, Any]) -> RunResult:
-    return run(**kwargs)
+def flatten(config: Mapping[str, Any]) -> dict[str, Any]:
+    """A run's keyword dict with ``*_params`` dicts as dotted keys (``task_params.controller``)."""
+    flat: dict[str, Any] = {}
+    for key, value in config.items():
+        if key in _DICT_ARGS and isinstance(value, Mapping):
+            for k, v in value.items():
+                flat[f"{key}.{k}"] = v
+        else:
+            flat[key] = value
+    return flat
+
+
+def _canon(value: Any) -> str:
+    return json.dumps(store.jsonable(value), sort_keys=True)
+
+
+def share_gamma0(configs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Merge the gamma = 0 runs that differ only in their IRF into one shared run each.
+
+    gamma = 0 learns from R_ex alone, so ``{irf: "pi", gamma: 0, ...}`` and
+    ``{irf: "entropy", gamma: 0, ...}`` are one run ``{irf: ["entropy", "pi"],
+    ...}`` that logs the R_in of both (at the place of the first). Runs without
+    an IRF (``irf=None``) stay as they are.
+    """
+    out: list[dict[str, Any]] = []
+    groups: dict[str, int] = {}
+    for c in configs:
+        c = dict(c)
+        irf = c.get("irf", "pi")
+        if isinstance(irf, str) and float(c.get("gamma", 0.0)) == 0.0:
+            key = _canon({k: v for k, v in c.items() if k != "irf"})
+            if key in groups:
+                shared = out[groups[key]]
+                names = shared["irf"] if isinstance(shared["irf"], list) else [shared["irf"]]
+                shared["irf"] = sorted(set(names) | {irf})
+                continue
+            groups[key] = len(out)
+        out.append(c)
+    return out
+
+
+def _axes_and_fixed(
+    items: Sequence[Mapping[str, Any]], names: Iterable[str]
+) -> tuple[list[str], dict[str, Any]]:
+    flat = [
+        {k: v for k, v in flatten(c).items() if k not in _NOT_SETTINGS} for c in items
+    ]
+    keys: list[str] = []
+    for f in flat:
+        keys += [k for k in f if k not in keys]
+    axes = [n for n in names if n not in _NOT_SETTINGS]
+    fixed = {}
+    for k in keys:
+        values = {_canon(f.get(k, "<default>")) for f in flat}
+        if len(values) > 1:
+            if k not in axes:
+                axes.append(k)
+        elif k not in axes:
+            fixed[k] = flat[0][k]
+    return axes, fixed
+
+
+def _run_one(kwargs: dict[str, Any]) -> RunResult | None:
+    """One run; None if another process holds its lock (``wait=False``)."""
+    try:
+        return run(**kwargs)
+    except store.RunLocked:
+        return None
 
 
 def sweep(
     out: str | Path,
     *,
     configs: Iterable[Mapping[str, Any]] | None = None,
-    engine: str | engines_mod.Engine = "joblib",
+    engine: str | engines_mod.Engine | None = None,
     n_jobs: int | None = None,
+    scheduler: str | None = None,
+    threads: int | None = 1,
     progress: bool = True,
+    share: bool = True,
+    source: str | None = None,
+    axis_names: Sequence[str] = (),
     **axes: Any,
 ) -> list[RunResult]:
     """Run every configuration of a grid (or the given ``configs``) into ``out``.
 
     Parameters
     ----------
-    out : directory for the runs' records (created if needed).
+    out : directory for the runs' records (created if needed; with a cluster,
+        on a filesystem every worker shares).
     configs : explicit list of :func:`run` keyword dicts; default ``grid(**axes)``.
-    engine : "joblib" (local processes, default), "serial", "dask", another
-        registered engine, or an :class:`~.engines.Engine` instance.
-    n_jobs : processes for the joblib engine (default: every core).
+    engine : "joblib" (local processes; the default), "serial", "dask" (the
+        default when ``scheduler`` is given), another registered engine, or an
+        :class:`~.engines.Engine` instance.
+    n_jobs : processes for the joblib engine (default: every core), workers of
+        the dask engine's LocalCluster.
+    scheduler : address of a Dask scheduler (engine "dask").
+    threads : threads per run (numba, BLAS, the task's episodes), so N workers
+        on N cores do not oversubscribe; None leaves them as they are.
     progress : a tqdm bar over completed runs.
+    share : compute the gamma = 0 runs once for every IRF (:func:`share_gamma0`).
+    source : where the sweep came from (a sweep file, "paper:NAME"), for the manifest.
+    axis_names : names of the grid's axes for the manifest (besides the
+        settings that differ between the runs, which are axes anyway).
     **axes : :func:`run` arguments; lists, tuples and ranges are sweep axes.
 
     Returns
     -------
-    list of RunResult, in the order of the configurations.
+    list of RunResult, in the order of the (shared) configurations.
     """
-    items = [dict(c) for c in configs] if configs is not None else grid(**axes)
     if configs is not None and axes:
         raise TypeError("give either configs or axes, not both")
+    items = [dict(c) for c in configs] if configs is not None else grid(**axes)
     if not items:
         raise ValueError("the sweep has no runs")
+    names = list(axis_names) + [
+        k for k, v in axes.items() if isinstance(v, (list, tuple, range))
+    ]
     for c in items:
         if "out" in c:
             raise ValueError("a sweep's runs all write to the sweep's out; drop 'out' from configs")
+    manifest_axes, fixed = _axes_and_fixed(items, names)
+    if share:
+        items = share_gamma0(items)
+    for c in items:
         c["out"] = str(out)
         c.setdefault("progress", False)
+        c.setdefault("threads", threads)
+    eng = _engine(engine, n_jobs, scheduler)
     Path(out).mkdir(parents=True, exist_ok=True)
-    if isinstance(engine, str):
-        eng = engines_mod.get(engine, **({"n_jobs": n_jobs} if engine == "joblib" else {}))
-    else:
-        eng = engines_mod.get(engine)
+    store.clean_temp(out)
+    store.write_manifest(out, manifest_axes, fixed, source)
     results: list[RunResult | None] = [None] * len(items)
     bar = None
     if progress:
@@ -101,24 +199,46 @@ def sweep(
 
         bar = tqdm(total=len(items), desc=f"sweep {Path(out).name}", unit="run")
     try:
-        for i, res in eng.map_unordered(_run_one, items):
+        # first pass: skip the runs another sweep is computing; then wait for those
+        first = [{**c, "wait": False} for c in items]
+        for i, res in eng.map_unordered(_run_one, first):
             results[i] = res
-            if bar is not None:
+            if bar is not None and res is not None:
                 bar.update(1)
+        later = [i for i, r in enumerate(results) if r is None]
+        if later:
+            waiting = [{**items[i], "wait": True} for i in later]
+            for j, res in eng.map_unordered(_run_one, waiting):
+                results[later[j]] = res
+                if bar is not None:
+                    bar.update(1)
     finally:
         if bar is not None:
             bar.close()
     return [r for r in results if r is not None]
 
 
+def _engine(
+    engine: str | engines_mod.Engine | None, n_jobs: int | None, scheduler: str | None
+) -> engines_mod.Engine:
+    if engine is None:
+        engine = "dask" if scheduler is not None else "joblib"
+    if not isinstance(engine, str):
+        if scheduler is not None:
+            raise ValueError("give scheduler or an Engine instance, not both")
+        return engines_mod.get(engine)
+    if scheduler is not None and engine != "dask":
+        raise ValueError(f"a scheduler address needs engine 'dask', not {engine!r}")
+    if engine == "joblib":
+        return engines_mod.get(engine, n_jobs=n_jobs)
+    if engine == "dask":
+        return engines_mod.get(engine, address=scheduler, n_workers=n_jobs)
+    return engines_mod.get(engine)
+
+
 def load_sweep(out: str | Path, *, complete_only: bool = True) -> list[RunResult]:
-    """Every run record in ``out`` (complete ones only, by default), sorted by name."""
-    found = []
-    for meta in sorted(Path(out).glob("*.json")):
-        try:
-            res = load_result(meta)
-        except (FileNotFoundError, KeyError, ValueError):
-            continue  # not a run record
-        if res.complete or not complete_only:
-            found.append(res)
-    return found
+    """Every run record in ``out`` (complete ones only, by default), sorted by name.
+
+    A damaged record is skipped with one warning line naming its file.
+    """
+    return store.load_records(out, complete_only=complete_only)
