@@ -6,9 +6,8 @@ on an engine of :mod:`.engines`), their records on disk and their plots.
 ...                       batches=10, seed=0)                  # doctest: +SKIP
 """
 
-from . import engines
+from . import engines, store
 from .plot import plot_results
-from . import store
 from .run import IRFS, PAPER_PGPE, RunResult, load_result, run, run_id, save_result
 from .sweep import grid, load_sweep, sweep
 

@@ -224,9 +224,7 @@ def run(
         batches = getattr(the_task, "paper_batches", PAPER_BATCHES)
         if batches is None:
             shown = ", ".join(f"{k}={v!r}" for k, v in the_task.get_params().items())
-            raise ValueError(
-                f"task {task_name} ({shown}) has no paper batch count: give batches"
-            )
+            raise ValueError(f"task {task_name} ({shown}) has no paper batch count: give batches")
     batches = check_int(batches, "batches", minimum=1)
     lp = dict(getattr(the_task, "paper_pgpe", PAPER_PGPE)) if learner == "pgpe" else {}
     lp.update(learner_params)
@@ -403,6 +401,7 @@ def _compile_notice() -> Iterator[None]:
     numba compiles the kernels on first use (about 14 s) and caches them; a
     progress bar started before that would show an ETA of hours.
     """
+
     def notice() -> None:
         print("compiling (first run only) ...", file=sys.stderr, flush=True)
 

@@ -104,9 +104,7 @@ def share_gamma0(configs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
 def _axes_and_fixed(
     items: Sequence[Mapping[str, Any]], names: Iterable[str]
 ) -> tuple[list[str], dict[str, Any]]:
-    flat = [
-        {k: v for k, v in flatten(c).items() if k not in _NOT_SETTINGS} for c in items
-    ]
+    flat = [{k: v for k, v in flatten(c).items() if k not in _NOT_SETTINGS} for c in items]
     keys: list[str] = []
     for f in flat:
         keys += [k for k in f if k not in keys]
@@ -175,9 +173,7 @@ def sweep(
     items = [dict(c) for c in configs] if configs is not None else grid(**axes)
     if not items:
         raise ValueError("the sweep has no runs")
-    names = list(axis_names) + [
-        k for k, v in axes.items() if isinstance(v, (list, tuple, range))
-    ]
+    names = list(axis_names) + [k for k, v in axes.items() if isinstance(v, (list, tuple, range))]
     for c in items:
         if "out" in c:
             raise ValueError("a sweep's runs all write to the sweep's out; drop 'out' from configs")

@@ -210,7 +210,7 @@ def _parse(doc: dict[str, Any], where: str) -> SweepSpec:
             )
         axes[key] = [_value(key, v, where, "[grid]") for v in values]
     if "task" not in fixed:
-        raise SweepFileError(f"{where}: [run] task: missing (e.g. task = \"cartpole-swingup\")")
+        raise SweepFileError(f'{where}: [run] task: missing (e.g. task = "cartpole-swingup")')
     return SweepSpec(where, fixed, axes, description)
 
 
