@@ -541,7 +541,7 @@ def clean_temp(out: str | Path, *, only: str | None = None, min_age: float = 60.
             if run != only:
                 continue
         else:
-            is_run = target != run
+            is_run = target != run and target != MANIFEST
             lock = RunLock(Path(out) / run)
             if is_run and lock.path.exists() and not lock.is_stale():
                 continue

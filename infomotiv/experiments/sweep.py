@@ -26,6 +26,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from .. import tasks
 from . import engines as engines_mod
 from . import store
 from .run import RunResult, run
@@ -120,6 +121,23 @@ def _axes_and_fixed(
     return axes, fixed
 
 
+def _check_batches(items: Sequence[Mapping[str, Any]]) -> None:
+    """Fail before any run starts if a run without ``batches`` has no paper count."""
+    seen = set()
+    for c in items:
+        if c.get("batches") is not None:
+            continue
+        task, params = c.get("task", "cartpole-swingup"), c.get("task_params") or {}
+        key = _canon([str(task), params])
+        if key in seen:
+            continue
+        seen.add(key)
+        the_task = tasks.get(task, **params)
+        if getattr(the_task, "paper_batches", 1) is None:
+            shown = ", ".join(f"{k}={v!r}" for k, v in params.items())
+            raise ValueError(f"task {task} ({shown}) has no paper batch count: give batches")
+
+
 def _run_one(kwargs: dict[str, Any]) -> RunResult | None:
     """One run; None if another process holds its lock (``wait=False``)."""
     try:
@@ -177,6 +195,7 @@ def sweep(
     for c in items:
         if "out" in c:
             raise ValueError("a sweep's runs all write to the sweep's out; drop 'out' from configs")
+    _check_batches(items)
     manifest_axes, fixed = _axes_and_fixed(items, names)
     if share:
         items = share_gamma0(items)
