@@ -232,3 +232,36 @@ def test_manifest_is_written_and_merged(tmp_path):
     doc = store.read_manifest(tmp_path)
     assert doc["axes"] == ["irf", "gamma", "seed", "task_params.controller"]
     assert doc["fixed"] == {"batches": 5} and doc["source"] == "mine.toml"
+
+
+def test_leftovers_of_a_process_killed_after_completing_a_run_are_tidied(tmp_path):
+    kw = dict(irf="pi", gamma=0.0125, seed=1, **SMALL)
+    done = experiments.run(**kw, out=tmp_path)
+    base = tmp_path / experiments.run_id(done.config)
+    store.save_checkpoint(base, {"config": done.config, "done": 10})
+    base.with_name(base.name + ".lock").write_text(
+        json.dumps({"pid": _dead_pid(), "host": socket.gethostname()})
+    )
+    again = experiments.run(**kw, out=tmp_path)
+    assert again.loaded
+    assert _record_files(tmp_path) == [f"{base.name}.json", f"{base.name}.npz"]
+
+
+def test_a_run_in_a_sweep_uses_the_set_number_of_threads(monkeypatch, capsys):
+    import importlib
+
+    import numba
+
+    run_mod = importlib.import_module("infomotiv.experiments.run")
+
+    seen = []
+    before = numba.get_num_threads()
+    experiments.run(
+        batches=3, threads=1, progress=lambda d, t: seen.append(numba.get_num_threads())
+    )
+    assert seen == [1, 1, 1] and numba.get_num_threads() == before
+    # the progress bar starts after the first batch (numba compiles there on a first run)
+    monkeypatch.setattr(run_mod, "_COMPILE_NOTICE_AFTER", 0.0)
+    experiments.run(batches=3, progress=True)
+    err = capsys.readouterr().err
+    assert err.index("compiling (first run only)") < err.index("3/3")

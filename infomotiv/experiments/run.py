@@ -264,6 +264,7 @@ def run(
     if base is not None:
         done = store.load_complete(base, config)
         if done is not None and resume:
+            store.tidy_complete(base)
             return done
         keep_complete = done is not None
         base.parent.mkdir(parents=True, exist_ok=True)

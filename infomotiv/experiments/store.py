@@ -38,7 +38,7 @@ __all__ = [
     "RunResult", "DamagedRecord", "RunLocked", "RunLock", "run_id", "jsonable",
     "save_result", "load_result", "load_complete", "load_records", "save_checkpoint",
     "load_checkpoint", "remove_checkpoint", "clean_temp", "write_manifest", "read_manifest",
-    "warn_damaged", "ARRAYS",
+    "warn_damaged", "tidy_complete", "ARRAYS",
 ]  # fmt: skip
 
 logger = logging.getLogger("infomotiv.experiments")
@@ -370,6 +370,20 @@ def remove_checkpoint(base: str | Path) -> None:
         p.unlink(missing_ok=True)
     # a checkpoint of the earlier pickle layout is ours too, and now useless
     _with(_base(base), ".ckpt").unlink(missing_ok=True)
+
+
+def tidy_complete(base: str | Path) -> None:
+    """Remove the checkpoint and stale lock a process killed after completing a run left."""
+    base = _base(base)
+    leftovers = [*_ckpt(base), _with(base, ".lock"), _with(base, ".ckpt")]
+    if any(p.exists() for p in leftovers):
+        lock = RunLock(base)
+        if lock.try_acquire():  # not if someone recomputes it right now
+            try:
+                remove_checkpoint(base)
+                clean_temp(base.parent, only=base.name)
+            finally:
+                lock.release()
 
 
 # -- locks -----------------------------------------------------------------------------
