@@ -259,34 +259,18 @@ def run(
     # task seeds: only used by tasks with a start perturbation
     seed_rng = np.random.default_rng([seed, 0x7A5C])
     start, wall_before = 0, 0.0
-    keep_complete = False  # never overwrite a complete record with a partial one
-    lock = None
-    if base is not None:
-        done = store.load_complete(base, config)
-        if done is not None and resume:
-            store.tidy_complete(base)
-            return done
-        keep_complete = done is not None
-        base.parent.mkdir(parents=True, exist_ok=True)
-        lock = store.RunLock(base)
-        if lock.acquire(wait=wait):  # another process computed it meanwhile
-            done = store.load_complete(base, config)
-            if done is not None and resume:
-                lock.release()
-                return done
-            keep_complete = done is not None
-    try:
-        if base is not None:
-            store.clean_temp(base.parent, only=name)  # a killed writer's, of this run
-        if base is not None and resume:
-            ckpt = store.load_checkpoint(base, config)
-            if ckpt is not None:
-                start, wall_before = ckpt["done"], ckpt["wall_time"]
-                r_ex[:start], r_in[:, :start] = ckpt["r_ex"], ckpt["r_in"]
-                reward[:start], beta[:start] = ckpt["reward"], ckpt["beta"]
-                best_theta, best_r_ex = ckpt["best_theta"], ckpt["best_r_ex"]
-                opt.load_state_dict(ckpt["learner"])
-                seed_rng.bit_generator.state = ckpt["seed_rng"]
+
+    with store.RunSlot(base, config, resume=resume, wait=wait) as slot:
+        if slot.record is not None:  # complete already (computed earlier, or by another)
+            return slot.record
+        ckpt = slot.checkpoint
+        if ckpt is not None:
+            start, wall_before = ckpt["done"], ckpt["wall_time"]
+            r_ex[:start], r_in[:, :start] = ckpt["r_ex"], ckpt["r_in"]
+            reward[:start], beta[:start] = ckpt["reward"], ckpt["beta"]
+            best_theta, best_r_ex = ckpt["best_theta"], ckpt["best_r_ex"]
+            opt.load_state_dict(ckpt["learner"])
+            seed_rng.bit_generator.state = ckpt["seed_rng"]
         t0 = time.perf_counter()
 
         def record(done: int) -> RunResult:
@@ -304,9 +288,7 @@ def run(
 
         def checkpoint(done: int) -> None:
             res = record(done)
-            if not keep_complete:
-                save_result(res, base)
-            store.save_checkpoint(base, {
+            slot.save_checkpoint(res, {
                 "config": config, "done": done, "wall_time": res.wall_time,
                 "r_ex": res.r_ex, "r_in": r_in[:, :done].copy(), "reward": res.reward,
                 "beta": res.beta, "best_theta": res.best_theta, "best_r_ex": res.best_r_ex,
@@ -324,6 +306,7 @@ def run(
                 np.zeros(len(eps)) if fn is None else [fn(e.sensors) for e in eps]
                 for fn in irf_fns
             ])  # fmt: skip
+            # the first IRF's R_in: with several (gamma = 0) its weight is 0, R = R_ex
             rew = np.asarray(comb(ex, inn[0], batch=n), dtype=np.float64)
             opt.tell(rew)
             k = int(np.argmax(ex))
@@ -334,9 +317,9 @@ def run(
             r_in[:, n] = inn.mean(axis=1)
 
         evaluate = _evaluator(the_task, threads)
+        callback = progress if callable(progress) else None
+        bar = None
         with _thread_limits(threads):
-            bar = None
-            callback = progress if callable(progress) else None
             try:
                 for n in range(start, batches):
                     if bar is None and progress is True:
@@ -349,21 +332,15 @@ def run(
                             bar.update(1)
                     if callback is not None:
                         callback(n + 1, batches)
-                    if lock is not None:
-                        lock.refresh()
+                    slot.refresh()
                     if base is not None and (n + 1) % save_every == 0 and n + 1 < batches:
                         checkpoint(n + 1)
             finally:
                 if bar is not None:
                     bar.close()
         res = record(batches)
-        if base is not None:
-            save_result(res, base)
-            store.remove_checkpoint(base)
+        slot.save_final(res)
         return res
-    finally:
-        if lock is not None:
-            lock.release()
 
 
 def _evaluator(task: tasks.Task, threads: int | None) -> Callable[..., list]:

@@ -35,7 +35,7 @@ import numpy as np
 from .._io import save_npz, temp_target, write_json
 
 __all__ = [
-    "RunResult", "DamagedRecord", "RunLocked", "RunLock", "run_id", "jsonable",
+    "RunResult", "DamagedRecord", "RunLocked", "RunLock", "RunSlot", "run_id", "jsonable",
     "save_result", "load_result", "load_complete", "load_records", "save_checkpoint",
     "load_checkpoint", "remove_checkpoint", "clean_temp", "write_manifest", "read_manifest",
     "warn_damaged", "tidy_complete", "ARRAYS",
@@ -526,6 +526,77 @@ class RunLock:
 
     def __exit__(self, *exc: Any) -> None:
         self.release()
+
+
+class RunSlot:
+    """A run's place in a results folder, used as ``with RunSlot(...) as slot:``.
+
+    On entering: :attr:`record` is the complete record of ``config`` if there
+    is one (and ``resume``); otherwise the run's lock is taken (waiting for
+    another holder if ``wait``, else :class:`RunLocked`), a killed writer's
+    temporary files are removed and :attr:`checkpoint` is the run's checkpoint
+    state, if any. On leaving the lock is released. ``base=None`` (no folder)
+    gives an empty slot whose writes do nothing.
+    """
+
+    def __init__(
+        self, base: str | Path | None, config: dict[str, Any], *, resume: bool = True,
+        wait: bool = True,
+    ) -> None:  # fmt: skip
+        self.base = None if base is None else _base(base)
+        self.config = config
+        self.resume = resume
+        self.wait = wait
+        self.record: RunResult | None = None
+        self.checkpoint: dict[str, Any] | None = None
+        self._lock: RunLock | None = None
+        self._keep_complete = False  # never overwrite a complete record with a partial one
+
+    def __enter__(self) -> RunSlot:
+        if self.base is None:
+            return self
+        done = load_complete(self.base, self.config)
+        if done is not None and self.resume:
+            tidy_complete(self.base)
+            self.record = done
+            return self
+        self.base.parent.mkdir(parents=True, exist_ok=True)
+        self._lock = RunLock(self.base)
+        if self._lock.acquire(wait=self.wait):  # another process computed it meanwhile
+            done = load_complete(self.base, self.config)
+            if done is not None and self.resume:
+                self._lock.release()
+                self.record = done
+                return self
+        self._keep_complete = done is not None
+        clean_temp(self.base.parent, only=self.base.name)
+        if self.resume:
+            self.checkpoint = load_checkpoint(self.base, self.config)
+        return self
+
+    def save_checkpoint(self, res: RunResult, state: dict[str, Any]) -> None:
+        """Write the partial record ``res`` and the checkpoint ``state``."""
+        if self.base is None:
+            return
+        if not self._keep_complete:
+            save_result(res, self.base)
+        save_checkpoint(self.base, state)
+
+    def save_final(self, res: RunResult) -> None:
+        """Write the complete record and drop the checkpoint."""
+        if self.base is None:
+            return
+        save_result(res, self.base)
+        remove_checkpoint(self.base)
+
+    def refresh(self) -> None:
+        """Show that the lock's holder still lives (see :meth:`RunLock.refresh`)."""
+        if self._lock is not None:
+            self._lock.refresh()
+
+    def __exit__(self, *exc: Any) -> None:
+        if self._lock is not None:
+            self._lock.release()
 
 
 # -- temporary files of killed writers -----------------------------------------------
