@@ -100,3 +100,22 @@ def test_a_sweep_killed_midway_and_resumed_equals_an_uninterrupted_one(tmp_path,
     res = experiments.sweep(out, engine="serial", progress=False, **AXES)
     assert sum(r.loaded for r in res) >= 1  # the runs it finished are loaded, not redone
     _assert_same_complete_records(out, serial)
+
+
+def test_cli_sweep_on_a_scheduler_address(tmp_path):
+    dd = pytest.importorskip("dask.distributed")
+    from click.testing import CliRunner
+
+    from infomotiv.cli import main
+
+    with dd.LocalCluster(n_workers=1, threads_per_worker=2, processes=False) as cluster:
+        args = ["sweep", "cartpole-swingup", "--irf", "pi", "--irf", "entropy", "--gamma", "0",
+                "--gamma", "0.05", "--seeds", "1", "--batches", "5", "--out", str(tmp_path),
+                "--scheduler", cluster.scheduler_address, "--quiet"]  # fmt: skip
+        res = CliRunner().invoke(main, args)
+    assert res.exit_code == 0, res.output
+    assert "3 runs complete" in res.stdout and "LocalCluster" not in res.stderr
+    ref = experiments.run(task="cartpole-swingup", irf="pi", gamma=0.05, batches=5, seed=0)
+    np.testing.assert_array_equal(
+        experiments.load_result(tmp_path / experiments.run_id(ref.config)).r_ex, ref.r_ex
+    )
