@@ -149,3 +149,16 @@ def test_sweep_and_plot_cli(tmp_path):
     empty.mkdir()
     bad = runner.invoke(main, ["plot", str(empty)])
     assert bad.exit_code != 0 and "no complete run" in bad.stderr
+
+
+def test_one_irf_gamma0_records_of_an_earlier_sweep_are_kept(tmp_path):
+    axes = dict(irf=["pi", "entropy"], gamma=[0.0, 0.05], seed=range(2), **SMALL)
+    old = experiments.sweep(tmp_path, engine="serial", progress=False, share=False, **axes)
+    assert len(old) == 8
+    again = experiments.sweep(tmp_path, engine="serial", progress=False, **axes)
+    assert len(again) == 8 and all(r.loaded for r in again)  # nothing computed again
+    assert len(list(tmp_path.glob("*.npz"))) == 8
+    assert experiments.run_config(**{**SMALL, "irf": "pi", "seed": 1}) == next(
+        r.config for r in old if r.config["irf"] == "pi" and r.config["gamma"] == 0.0
+        and r.config["seed"] == 1
+    )  # fmt: skip

@@ -48,7 +48,9 @@ from .._validation import check_choice, check_int, check_real
 from . import store
 from .store import RunResult, load_result, run_id, save_result
 
-__all__ = ["RunResult", "run", "save_result", "load_result", "run_id", "IRFS", "PAPER_PGPE"]
+__all__ = [
+    "RunResult", "run", "run_config", "save_result", "load_result", "run_id", "IRFS", "PAPER_PGPE",
+]  # fmt: skip
 
 #: the intrinsic reward functions
 IRFS = ("pi", "entropy", None)
@@ -204,50 +206,14 @@ def run(
     -------
     RunResult
     """
-    gamma = check_real(gamma, "gamma")
-    seed = check_int(seed, "seed", minimum=0)
     save_every = check_int(save_every, "save_every", minimum=1)
-    irf = _check_irf(irf, gamma)
     if threads is not None:
         threads = check_int(threads, "threads", minimum=1)
-    for name, value in (("learner", learner), ("estimator", estimator), ("combiner", combiner)):
-        if not isinstance(value, str) and not (name == "estimator" and value is None):
-            raise TypeError(f"{name} must be a registered name (str), got {value!r}")
-    task_params = _check_params(task_params, "task_params")
-    learner_params = _check_params(learner_params, "learner_params")
-    estimator_params = _check_params(estimator_params, "estimator_params")
-    combiner_params = _check_params(combiner_params, "combiner_params")
-
-    the_task = tasks.get(task, **task_params)
-    task_name = task if isinstance(task, str) else (the_task.name or type(the_task).__name__)
-    if batches is None:
-        batches = getattr(the_task, "paper_batches", PAPER_BATCHES)
-        if batches is None:
-            shown = ", ".join(f"{k}={v!r}" for k, v in the_task.get_params().items())
-            raise ValueError(f"task {task_name} ({shown}) has no paper batch count: give batches")
-    batches = check_int(batches, "batches", minimum=1)
-    lp = dict(getattr(the_task, "paper_pgpe", PAPER_PGPE)) if learner == "pgpe" else {}
-    lp.update(learner_params)
-    opt = learners.get(learner, n_params=the_task.n_params, seed=seed, **lp)
-    cp = {"gamma": gamma}
-    if _accepts(combiners.registry.factory(combiner), "scale"):
-        cp["scale"] = the_task.reward_scale
-    cp.update(combiner_params)
-    comb = combiners.get(combiner, **cp)
-    irf_names = irf if isinstance(irf, list) else [irf]
-    irf_fns = []
-    for name in irf_names:
-        fn, est_name, est_params = _make_irf(name, the_task, estimator, estimator_params)
-        irf_fns.append(fn)
-    estimator, estimator_params = est_name, est_params
-
-    config = {
-        "task": task_name, "task_params": the_task.get_params(), "learner": learner,
-        "learner_params": lp, "irf": irf, "estimator": estimator,
-        "estimator_params": estimator_params, "combiner": combiner, "combiner_params": cp,
-        "gamma": gamma, "batches": batches, "seed": seed,
-    }  # fmt: skip
-    config = store.jsonable(config)
+    the_task, opt, comb, irf_names, irf_fns, config = _setup(
+        task, learner, irf, estimator, combiner, gamma, batches, seed, task_params,
+        learner_params, estimator_params, combiner_params,
+    )  # fmt: skip
+    batches, seed = config["batches"], config["seed"]
     name = run_id(config)
     base = None if out is None else Path(out) / name
 
@@ -341,6 +307,77 @@ def run(
         res = record(batches)
         slot.save_final(res)
         return res
+
+
+def _setup(
+    task: str | tasks.Task, learner: str, irf: Any, estimator: str | None, combiner: str,
+    gamma: float, batches: int | None, seed: int, task_params: Any, learner_params: Any,
+    estimator_params: Any, combiner_params: Any,
+) -> tuple[tasks.Task, Any, Any, list, list, dict[str, Any]]:  # fmt: skip
+    """Validate run()'s arguments and make its components and canonical config."""
+    gamma = check_real(gamma, "gamma")
+    seed = check_int(seed, "seed", minimum=0)
+    irf = _check_irf(irf, gamma)
+    for name, value in (("learner", learner), ("estimator", estimator), ("combiner", combiner)):
+        if not isinstance(value, str) and not (name == "estimator" and value is None):
+            raise TypeError(f"{name} must be a registered name (str), got {value!r}")
+    task_params = _check_params(task_params, "task_params")
+    learner_params = _check_params(learner_params, "learner_params")
+    estimator_params = _check_params(estimator_params, "estimator_params")
+    combiner_params = _check_params(combiner_params, "combiner_params")
+
+    the_task = tasks.get(task, **task_params)
+    task_name = task if isinstance(task, str) else (the_task.name or type(the_task).__name__)
+    if batches is None:
+        batches = getattr(the_task, "paper_batches", PAPER_BATCHES)
+        if batches is None:
+            shown = ", ".join(f"{k}={v!r}" for k, v in the_task.get_params().items())
+            raise ValueError(f"task {task_name} ({shown}) has no paper batch count: give batches")
+    batches = check_int(batches, "batches", minimum=1)
+    lp = dict(getattr(the_task, "paper_pgpe", PAPER_PGPE)) if learner == "pgpe" else {}
+    lp.update(learner_params)
+    opt = learners.get(learner, n_params=the_task.n_params, seed=seed, **lp)
+    cp = {"gamma": gamma}
+    if _accepts(combiners.registry.factory(combiner), "scale"):
+        cp["scale"] = the_task.reward_scale
+    cp.update(combiner_params)
+    comb = combiners.get(combiner, **cp)
+    irf_names = irf if isinstance(irf, list) else [irf]
+    irf_fns = []
+    for name in irf_names:
+        fn, est_name, est_params = _make_irf(name, the_task, estimator, estimator_params)
+        irf_fns.append(fn)
+    estimator, estimator_params = est_name, est_params
+
+    config = {
+        "task": task_name, "task_params": the_task.get_params(), "learner": learner,
+        "learner_params": lp, "irf": irf, "estimator": estimator,
+        "estimator_params": estimator_params, "combiner": combiner, "combiner_params": cp,
+        "gamma": gamma, "batches": batches, "seed": seed,
+    }  # fmt: skip
+    config = store.jsonable(config)
+    return the_task, opt, comb, irf_names, irf_fns, config
+
+
+def run_config(**kwargs: Any) -> dict[str, Any]:
+    """The canonical configuration :func:`run` would record for ``kwargs`` (not run).
+
+    Its :func:`run_id` names the record, so a sweep can see which runs a
+    results folder already holds.
+    """
+    for k in ("out", "save_every", "progress", "resume", "threads", "wait"):
+        kwargs.pop(k, None)
+    unknown = set(kwargs) - set(_RUN_DEFAULTS)
+    if unknown:
+        raise TypeError(f"not run() arguments: {', '.join(sorted(unknown))}")
+    return _setup(**{**_RUN_DEFAULTS, **kwargs})[-1]
+
+
+_RUN_DEFAULTS = {
+    k: p.default
+    for k, p in inspect.signature(run).parameters.items()
+    if k not in ("out", "save_every", "progress", "resume", "threads", "wait")
+}
 
 
 def _evaluator(task: tasks.Task, threads: int | None) -> Callable[..., list]:

@@ -38,7 +38,7 @@ __all__ = [
     "RunResult", "DamagedRecord", "RunLocked", "RunLock", "RunSlot", "run_id", "jsonable",
     "save_result", "load_result", "load_complete", "load_records", "save_checkpoint",
     "load_checkpoint", "remove_checkpoint", "clean_temp", "write_manifest", "read_manifest",
-    "warn_damaged", "tidy_complete", "ARRAYS",
+    "warn_damaged", "tidy_complete", "run_files", "ARRAYS",
 ]  # fmt: skip
 
 logger = logging.getLogger("infomotiv.experiments")
@@ -261,7 +261,7 @@ def load_complete(base: str | Path, config: dict[str, Any]) -> RunResult | None:
 def load_records(out: str | Path, *, complete_only: bool = True) -> list[RunResult]:
     """Every run record in ``out``, sorted by name; damaged ones are skipped with a warning."""
     found = []
-    for meta in _run_files(out):
+    for meta in run_files(out):
         try:
             res = load_result(meta)
         except FileNotFoundError:
@@ -685,7 +685,7 @@ def write_manifest(
     return doc
 
 
-def _run_files(out: str | Path) -> Iterator[Path]:
+def run_files(out: str | Path) -> Iterator[Path]:
     """The record json files of ``out`` (not checkpoints, not the manifest)."""
     for meta in sorted(Path(out).glob("*.json")):
         if meta.name != MANIFEST and not meta.name.endswith(".ckpt.json"):

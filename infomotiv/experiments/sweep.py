@@ -14,7 +14,8 @@ computed by another sweep on the same folder (its lock is held) is skipped and
 loaded at the end. The gamma = 0 runs learn from R_ex alone, so a grid with
 several IRFs computes them once per setting (``run(irf=[...], gamma=0)``
 logging the R_in of each): irf = {pi, entropy} x gamma = {0, 0.0125} x 3 seeds
-is 9 runs. Each sweep writes the manifest ``out/sweep.json``
+is 9 runs. (Where the folder already holds one-IRF gamma = 0 records of an
+earlier sweep, those are kept and loaded instead.) Each sweep writes the manifest ``out/sweep.json``
 (:func:`.store.write_manifest`).
 """
 
@@ -29,7 +30,7 @@ from typing import Any
 from .. import tasks
 from . import engines as engines_mod
 from . import store
-from .run import RunResult, run
+from .run import RunResult, run, run_config
 
 __all__ = ["grid", "sweep", "load_sweep", "share_gamma0", "flatten"]
 
@@ -121,6 +122,24 @@ def _axes_and_fixed(
     return axes, fixed
 
 
+def _keep_earlier_one_irf_runs(items: list[dict[str, Any]], out: str | Path) -> list[dict]:
+    """A shared gamma = 0 run whose IRFs have one-IRF records in ``out`` (written by
+    a sweep that did not share them) is split back into those runs, so they are
+    loaded (or continued) instead of computed once more."""
+    have = {p.name[: -len(".json")] for p in store.run_files(out)} if Path(out).is_dir() else set()
+    if not have:
+        return items
+    result = []
+    for c in items:
+        if isinstance(c.get("irf"), list):
+            singles = [{**c, "irf": irf} for irf in c["irf"]]
+            if any(store.run_id(run_config(**s)) in have for s in singles):
+                result += singles
+                continue
+        result.append(c)
+    return result
+
+
 def _check_batches(items: Sequence[Mapping[str, Any]]) -> None:
     """Fail before any run starts if a run without ``batches`` has no paper count."""
     seen = set()
@@ -198,7 +217,7 @@ def sweep(
     _check_batches(items)
     manifest_axes, fixed = _axes_and_fixed(items, names)
     if share:
-        items = share_gamma0(items)
+        items = _keep_earlier_one_irf_runs(share_gamma0(items), out)
     for c in items:
         c["out"] = str(out)
         c.setdefault("progress", False)
