@@ -56,7 +56,8 @@ def _is_file(source: str) -> bool:
 @click.option(
     "--scale", type=float, default=None,
     help="Reduced sweep, 0 < F <= 1: the first max(1, ceil(F*n)) of the n seeds and "
-    "max(1, ceil(F*B)) of the B batches (before --seeds/--batches).",
+    "max(1, ceil(F*B)) of the B batches (before --seeds/--batches)  [default: 1, "
+    "the full scale].",
 )  # fmt: skip
 @click.option(
     "--out", type=click.Path(file_okay=False, path_type=Path), default=Path("results"),
