@@ -134,6 +134,12 @@ def test_a_killed_writers_temp_file_is_removed_by_the_next_sweep(tmp_path):
     os.waitpid(pid, 0)
     (left,) = list(tmp_path.iterdir())
     assert _io.temp_target(left.name) == f"{name}.npz"
+    # a young one of another run is left alone (its writer may live), an old one goes
+    other = tmp_path / f".{name[:-1]}x.json.abcd1234.tmp"
+    other.write_text("{")
+    assert store.clean_temp(tmp_path) == []
+    os.utime(other, (time.time() - 3600, time.time() - 3600))
+    assert store.clean_temp(tmp_path) == [other]
     # another file's temp (the manifest's) is only removed once it is old
     young = tmp_path / ".sweep.json.abcd1234.tmp"
     young.write_text("{")

@@ -610,11 +610,13 @@ def _run_base_of(name: str) -> str:
 def clean_temp(out: str | Path, *, only: str | None = None, min_age: float = 60.0) -> list[Path]:
     """Remove temporary files that a killed writer left in ``out``; returns them.
 
-    A run's temporary file (``.<run_id>.npz.<random>.tmp``, named by
-    :func:`infomotiv._io.atomic_write`) is removed unless the run's lock is
-    held by a live process; any other one only when older than ``min_age``
-    seconds. ``only`` restricts the cleaning to one run_id (whose lock the
-    caller holds).
+    A temporary file (``.<name>.<random>.tmp``, named by
+    :func:`infomotiv._io.atomic_write`) is removed when it is older than
+    ``min_age`` seconds (a write takes milliseconds; a younger one may belong
+    to a live writer that holds no lock, e.g. an earlier version's sweep) and,
+    for a run's file, its run's lock is not held by a live process. ``only``
+    removes every temporary file of that one run_id, whatever its age (the
+    caller holds the run's lock, so no one else writes them).
     """
     removed = []
     for p in Path(out).iterdir() if Path(out).is_dir() else ():
@@ -626,16 +628,14 @@ def clean_temp(out: str | Path, *, only: str | None = None, min_age: float = 60.
             if run != only:
                 continue
         else:
-            is_run = target != run and target != MANIFEST
-            lock = RunLock(Path(out) / run)
-            if is_run and lock.path.exists() and not lock.is_stale():
-                continue
-            if not is_run:
-                try:
-                    if time.time() - p.stat().st_mtime < min_age:
-                        continue
-                except FileNotFoundError:
+            try:
+                if time.time() - p.stat().st_mtime < min_age:
                     continue
+            except FileNotFoundError:
+                continue
+            lock = RunLock(Path(out) / run)
+            if target != MANIFEST and lock.path.exists() and not lock.is_stale():
+                continue
         try:
             p.unlink()
             removed.append(p)
