@@ -271,3 +271,22 @@ def test_a_run_in_a_sweep_uses_the_set_number_of_threads(monkeypatch, capsys):
     experiments.run(batches=3, progress=True)
     err = capsys.readouterr().err
     assert err.index("compiling (first run only)") < err.index("3/3")
+
+
+def test_two_sweeps_on_one_folder_compute_each_run_once(tmp_path):
+    cfgs = experiments.grid(irf="pi", gamma=[0.0125, 0.025], seed=[0, 1], batches=100)
+    got: dict = {}
+
+    def one(name):
+        got[name] = experiments.sweep(tmp_path, configs=cfgs, engine="serial", progress=False)
+
+    ts = [threading.Thread(target=one, args=(k,)) for k in "ab"]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join(60)
+    computed = [experiments.run_id(r.config) for k in "ab" for r in got[k] if not r.loaded]
+    assert sorted(computed) == sorted({experiments.run_id(r.config) for r in got["a"]})
+    for ra, rb in zip(got["a"], got["b"], strict=True):
+        np.testing.assert_array_equal(ra.r_ex, rb.r_ex)
+    assert not list(tmp_path.glob("*.lock")) and not list(tmp_path.glob("*.ckpt*"))
