@@ -121,7 +121,7 @@ class SweepSpec:
             spec.fixed["batches"] = max(1, math.ceil(factor * spec.fixed["batches"]))
         else:
             raise SweepFileError(
-                f"{self.source}: scaling needs the batch count; set batches in [run]"
+                f"{self.source}: scaling needs the batch count; set batches in [run] (or --batches)"
             )
         return spec
 
