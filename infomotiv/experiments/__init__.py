@@ -8,10 +8,11 @@ on an engine of :mod:`.engines`), their records on disk and their plots.
 
 from . import engines
 from .plot import plot_results
+from .results import cells, results
 from .run import IRFS, PAPER_PGPE, RunResult, load_result, run, run_id, save_result
 from .sweep import grid, load_sweep, sweep
 
 __all__ = [
     "run", "RunResult", "save_result", "load_result", "run_id", "IRFS", "PAPER_PGPE",
-    "sweep", "grid", "load_sweep", "plot_results", "engines",
+    "sweep", "grid", "load_sweep", "plot_results", "engines", "results", "cells",
 ]  # fmt: skip

@@ -69,6 +69,9 @@ class Task(ParamsMixin, abc.ABC):
         m_init -inf, 2 rollouts).
     paper_batches : int
         Number of learning batches (default 10000).
+    thresholds : tuple of float
+        R_ex levels whose first crossing measures learning speed (the
+        defaults of :func:`infomotiv.experiments.cells`; default none).
     """
 
     irf_estimator: tuple[str, dict[str, Any]] = ("binned", {"bins": 30})
@@ -76,6 +79,7 @@ class Task(ParamsMixin, abc.ABC):
         "alpha": 0.1, "sigma_init": 5.0, "m_init": -float("inf"), "rollouts": 2
     }  # fmt: skip
     paper_batches: int | None = 10000
+    thresholds: tuple[float, ...] = ()
 
     name: str = ""
     n_params: int

@@ -151,6 +151,9 @@ class CartPoleSwingUp(Task):
     """
 
     name = "cartpole-swingup"
+    #: "swung up and balanced": R_ex >= 1000 needs the pole within 5 deg of
+    #: upright for at least 500 of the 2000 steps (docs/cartpole.md)
+    thresholds = (1000.0,)
 
     def __init__(
         self,

@@ -454,6 +454,7 @@ class HexapodRescue(_HexapodTask):
     #: the paper's PGPE settings (section "Hexapod self-rescue"); its batch
     #: counts were 5000 / 7000 / 35000 for h = 0 / 0.1 / 0.2 (:attr:`paper_batches`)
     paper_pgpe = {"sigma_init": 2.0, "alpha": 0.5, "alpha_sigma": 0.05, "rollouts": 1}
+    thresholds = (5.0, 20.0)  # the paper's: escaped, and escaped fast (m)
     irf_estimator = ("pairwise", {"pairs": 20, "bins": 10})
     _v_max = 3.0
 

@@ -1,0 +1,567 @@
+r"""A results folder as tables: one row per run, one row per grid cell, with the
+statistics the paper did not report.
+
+>>> from infomotiv import experiments
+>>> runs = experiments.results("results/B")                       # doctest: +SKIP
+>>> table = experiments.cells("results/B", thresholds=[1000])      # doctest: +SKIP
+
+A folder holds ``<run_id>.npz`` + ``<run_id>.json`` per run (written by
+:func:`~infomotiv.experiments.run`). The grid axes are those of
+``DIR/sweep.json`` (``{"axes": [...]}``) when a sweep wrote one, otherwise the
+flattened config keys (``task_params.angle_input``, ...) that differ between the
+runs, less those that follow from (irf, gamma) alone (e.g.
+``combiner_params.gamma``), plus "irf", "gamma" and "seed" always.
+
+Per run: ``r_ex_final`` = mean R_ex over the last ``final_window`` (10 %) of its
+batches. Per cell (the grid values less the seed; complete runs only):
+
+* ``ci95``: percentile bootstrap of the mean of ``r_ex_final`` over the cell's
+  runs (``n_boot`` resamples, seeded; the same seed in every cell, so a cell's
+  interval does not depend on the others);
+* ``batches_to[t]``: the median over runs of the first batch n at which the
+  trailing moving mean of R_ex over the ``smooth`` batches up to n reaches t,
+  a run that never does counting as infinite, so the median is finite (not
+  null) only when more than half of the runs reach t;
+* ``p_value``: two-sided Mann-Whitney U test of the cell's ``r_ex_final``
+  against the gamma = 0 cell with the same other grid values (a gamma = 0 run
+  whose ``config["irf"]`` is a list belongs to the gamma = 0 cell of every IRF
+  it lists; where the cell's IRF has no gamma = 0 cell, the irf = None one
+  serves: with gamma = 0 the learning does not depend on the IRF);
+* ``p_holm``: Holm's step-down adjustment over the folder's gamma > 0 cells,
+  p_(i) -> max_{j <= i} min(1, (m - j + 1) p_(j)) for p sorted ascending
+  (Holm 1979), which controls the family-wise error rate;
+* ``effect_size``: Cliff's delta, P(X > Y) - P(X < Y) for X a run of the cell
+  and Y one of its gamma = 0 reference (Cliff 1993), in [-1, 1].
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+import zipfile
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "Record", "load_records", "sweep_axes", "results", "cells", "tables", "to_json",
+    "cell_table", "holm", "cliffs_delta", "bootstrap_ci", "first_reach", "median_inf",
+    "task_thresholds",
+    "DamagedRecordWarning",
+]  # fmt: skip
+
+#: the grid axes every folder has
+BASE_AXES = ("irf", "gamma", "seed")
+#: JSON keys of a run object and a cell object, besides the grid values
+RUN_KEYS = ("run_id", "complete", "batches_done", "r_ex_final")
+CELL_KEYS = ("n_runs", "r_ex_final_mean", "r_ex_final_median", "ci95", "batches_to",
+             "p_value", "p_holm", "effect_size")  # fmt: skip
+#: extra cell columns of the DataFrame (not in the JSON)
+_CELL_EXTRAS = ("batches_to_ci95", "n_reached", "n_reference")
+
+
+class DamagedRecordWarning(UserWarning):
+    """A run record that cannot be read (truncated npz, bad JSON); it is skipped."""
+
+
+@dataclass
+class Record:
+    """One run as read from a results folder.
+
+    ``r_in`` maps each IRF the run logged to its per-batch R_in (a shared
+    gamma = 0 run logs several, as ``r_in_<irf>`` arrays).
+    """
+
+    run_id: str
+    path: Path
+    config: dict[str, Any]
+    complete: bool
+    batches_done: int
+    wall_time: float
+    r_ex: np.ndarray
+    r_in: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def irfs(self) -> list[str | None]:
+        irf = self.config.get("irf")
+        return list(irf) if isinstance(irf, (list, tuple)) else [irf]
+
+
+def _is_record_name(path: Path) -> bool:
+    name = path.name
+    return not (name.startswith(".") or name == "sweep.json" or name.endswith(".ckpt.json"))
+
+
+def _read_record(meta_path: Path) -> Record | None:
+    """The record of ``meta_path`` (None if it is no run record); raises on damage."""
+    meta = json.loads(meta_path.read_text())
+    if not isinstance(meta, dict) or "config" not in meta or "batches_done" not in meta:
+        return None
+    config = meta["config"]
+    if not isinstance(config, dict):
+        raise ValueError("config is not an object")
+    npz = meta_path.with_suffix(".npz")
+    if not npz.exists():
+        raise ValueError(f"{npz.name} is missing")
+    done = int(meta["batches_done"])
+    with open(npz, "rb") as fh, np.load(fh, allow_pickle=False) as z:
+        r_ex = np.asarray(z["r_ex"], dtype=np.float64)
+        arrays = {
+            k[5:]: np.asarray(z[k], dtype=np.float64) for k in z.files if k.startswith("r_in_")
+        }
+        r_in = np.asarray(z["r_in"], dtype=np.float64) if "r_in" in z.files else None
+    if r_ex.ndim != 1 or len(r_ex) < done:
+        raise ValueError(f"r_ex has {r_ex.shape} values for {done} batches done")
+    irf = config.get("irf")
+    irfs = sorted(irf) if isinstance(irf, list) else [irf]
+    if r_in is not None and irfs[0] is not None:
+        arrays.setdefault(irfs[0], r_in)  # r_in is the first IRF's (sorted order)
+    complete = bool(meta.get("complete", done >= int(config.get("batches", done))))
+    return Record(
+        run_id=meta_path.stem, path=meta_path, config=config, complete=complete,
+        batches_done=done, wall_time=float(meta.get("wall_time", math.nan)),
+        r_ex=r_ex[:done], r_in={k: v[:done] for k, v in arrays.items()},
+    )  # fmt: skip
+
+
+def load_records(directory: str | Path, *, complete_only: bool = False) -> list[Record]:
+    """Every run record in ``directory``, sorted by run_id.
+
+    A damaged record (bad JSON, truncated or missing npz) gives one
+    :class:`DamagedRecordWarning` naming the file and is skipped; JSON files
+    that are no run record (``sweep.json``, checkpoints) are ignored.
+    """
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise FileNotFoundError(f"no results folder {directory}")
+    found = []
+    for meta_path in sorted(directory.glob("*.json")):
+        if not _is_record_name(meta_path):
+            continue
+        try:
+            rec = _read_record(meta_path)
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            warnings.warn(
+                f"skipping damaged record {meta_path}: {reason}", DamagedRecordWarning, stacklevel=2
+            )
+            continue
+        if rec is not None and (rec.complete or not complete_only):
+            found.append(rec)
+    return found
+
+
+def _hashable(value: Any) -> Any:
+    if isinstance(value, list):
+        return tuple(_hashable(v) for v in value)
+    if isinstance(value, dict):
+        return tuple(sorted((k, _hashable(v)) for k, v in value.items()))
+    return value
+
+
+def _flatten(config: dict[str, Any]) -> dict[str, Any]:
+    """Config keys, with the ``*_params`` dicts' entries as ``name.key``."""
+    out: dict[str, Any] = {}
+    for k, v in config.items():
+        if k.endswith("_params") and isinstance(v, dict):
+            out.update({f"{k}.{kk}": vv for kk, vv in v.items()})
+        else:
+            out[k] = v
+    return out
+
+
+def sweep_axes(directory: str | Path, records: Sequence[Record] | None = None) -> list[str]:
+    """The grid axes of a folder: ``sweep.json``'s, else inferred (module docstring)."""
+    manifest = Path(directory) / "sweep.json"
+    if manifest.exists():
+        try:
+            axes = json.loads(manifest.read_text()).get("axes")
+        except (OSError, ValueError, AttributeError) as exc:
+            warnings.warn(
+                f"ignoring unreadable {manifest}: {exc}", DamagedRecordWarning, stacklevel=2
+            )
+        else:
+            if isinstance(axes, list) and all(isinstance(a, str) for a in axes):
+                return list(dict.fromkeys([*axes, *BASE_AXES]))
+    if records is None:
+        records = load_records(directory)
+    flat = [_flatten(r.config) for r in records]
+    keys = sorted(set().union(*flat)) if flat else []
+    axes = []
+    for k in keys:
+        if k in BASE_AXES:
+            continue
+        values = [_hashable(f.get(k)) for f in flat]
+        if len(set(values)) < 2:
+            continue
+        # a key that follows from (irf, gamma) does not split any cell further
+        by_base: dict[tuple, set] = {}
+        for f, v in zip(flat, values, strict=True):
+            by_base.setdefault((_hashable(f.get("irf")), f.get("gamma")), set()).add(v)
+        if all(len(s) == 1 for s in by_base.values()):
+            continue
+        axes.append(k)
+    return ["irf", "gamma", *axes, "seed"]
+
+
+def _final(r_ex: np.ndarray, final_window: float) -> float:
+    if len(r_ex) == 0:
+        return math.nan
+    n = max(1, int(math.ceil(final_window * len(r_ex) - 1e-9)))
+    return float(np.mean(r_ex[-n:]))
+
+
+def _check_window(final_window: float) -> float:
+    fw = float(final_window)
+    if not (0.0 < fw <= 1.0):
+        raise ValueError(f"final_window must be in (0, 1], got {final_window!r}")
+    return fw
+
+
+def _grid_value(flat: dict[str, Any], axis: str) -> Any:
+    if axis in flat:
+        return flat[axis]
+    # a short name for a *_params key ("angle_input" for "task_params.angle_input")
+    hits = [v for k, v in flat.items() if k.rpartition(".")[2] == axis]
+    return hits[0] if len(hits) == 1 else None
+
+
+def _runs_frame(records: Sequence[Record], axes: Sequence[str], final_window: float) -> Any:
+    import pandas as pd
+
+    rows = []
+    for rec in records:
+        flat = _flatten(rec.config)
+        row: dict[str, Any] = {"run_id": rec.run_id}
+        row.update({a: _grid_value(flat, a) for a in axes})
+        row.update(complete=rec.complete, batches_done=rec.batches_done,
+                   r_ex_final=_final(rec.r_ex, final_window), wall_time=rec.wall_time)  # fmt: skip
+        rows.append(row)
+    columns = ["run_id", *axes, "complete", "batches_done", "r_ex_final", "wall_time"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def results(directory: str | Path, final_window: float = 0.1) -> Any:
+    """One row per run: run_id, its grid values, complete, batches_done,
+    r_ex_final (mean R_ex over the last ``final_window`` of its batches) and
+    wall_time, as a pandas DataFrame (incomplete runs included)."""
+    fw = _check_window(final_window)
+    records = load_records(directory)
+    return _runs_frame(records, sweep_axes(directory, records), fw)
+
+
+# -- statistics -------------------------------------------------------------------
+
+
+def holm(p: Sequence[float]) -> np.ndarray:
+    """Holm's step-down adjusted p-values (Holm 1979), in the input's order.
+
+    For the m p-values sorted ascending, p_(i) -> max_{j <= i} min(1, (m - j + 1) p_(j)).
+    """
+    p = np.asarray(p, dtype=np.float64)
+    if p.ndim != 1:
+        raise ValueError(f"p must be one-dimensional, got shape {p.shape}")
+    if np.isnan(p).any() or ((p < 0) | (p > 1)).any():
+        raise ValueError("p-values must lie in [0, 1] (no NaN)")
+    m = len(p)
+    order = np.argsort(p, kind="stable")
+    adj = np.minimum(1.0, (m - np.arange(m)) * p[order])
+    out = np.empty(m)
+    out[order] = np.maximum.accumulate(adj)
+    return out
+
+
+def cliffs_delta(x: Sequence[float], y: Sequence[float]) -> float:
+    """Cliff's delta P(X > Y) - P(X < Y) over all pairs (Cliff 1993), in [-1, 1]."""
+    x = np.asarray(x, dtype=np.float64)
+    ys = np.sort(np.asarray(y, dtype=np.float64))
+    if x.size == 0 or ys.size == 0:
+        raise ValueError("Cliff's delta needs two non-empty samples")
+    greater = np.searchsorted(ys, x, side="left").sum()  # pairs with y < x
+    less = (ys.size - np.searchsorted(ys, x, side="right")).sum()  # pairs with y > x
+    return float((greater - less) / (x.size * ys.size))
+
+
+def bootstrap_ci(
+    x: Sequence[float], statistic: Any = np.mean, n_boot: int = 2000, seed: int = 0,
+    level: float = 0.95, method: str = "linear",
+) -> tuple[float, float]:  # fmt: skip
+    """Percentile bootstrap interval of ``statistic`` over resamples of ``x``.
+
+    ``n_boot`` resamples with replacement from ``np.random.default_rng(seed)``;
+    ``statistic`` is applied along axis 1 of the (n_boot, n) resample matrix;
+    ``method`` is :func:`numpy.quantile`'s (``"inverted_cdf"`` for values
+    that may be infinite).
+    """
+    x = np.asarray(x, dtype=np.float64)
+    if x.size == 0:
+        return (math.nan, math.nan)
+    if n_boot < 1:
+        raise ValueError(f"n_boot must be >= 1, got {n_boot}")
+    rng = np.random.default_rng(seed)
+    stats = statistic(x[rng.integers(0, x.size, size=(n_boot, x.size))], axis=1)
+    alpha = (1.0 - level) / 2.0
+    lo, hi = np.quantile(stats, [alpha, 1.0 - alpha], method=method)
+    return (float(lo), float(hi))
+
+
+def first_reach(r_ex: np.ndarray, threshold: float, window: int) -> float:
+    """First batch n (1-based) at which the mean of R_ex over batches
+    n - window + 1 .. n reaches ``threshold``; inf if none does.
+
+    A run shorter than ``window`` uses its whole length as the window.
+    """
+    r_ex = np.asarray(r_ex, dtype=np.float64)
+    w = min(int(window), len(r_ex))
+    if w < 1:
+        return math.inf
+    c = np.concatenate([[0.0], np.cumsum(r_ex)])
+    means = (c[w:] - c[:-w]) / w
+    hit = np.flatnonzero(means >= threshold)
+    return float(hit[0] + w) if hit.size else math.inf
+
+
+def task_thresholds(task: str) -> tuple[float, ...]:
+    """The registered task's ``thresholds`` (empty if it has none or is unknown)."""
+    from .. import tasks
+
+    try:
+        factory = tasks.registry.factory(task)
+    except Exception:  # an unknown or unloadable plugin: no default thresholds
+        return ()
+    return tuple(float(t) for t in getattr(factory, "thresholds", ()))
+
+
+def median_inf(v: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Median along ``axis`` of values that may be +inf (no inf - inf)."""
+    v = np.sort(np.asarray(v, dtype=np.float64), axis=axis)
+    n = v.shape[axis]
+    lo = np.take(v, (n - 1) // 2, axis=axis)
+    hi = np.take(v, n // 2, axis=axis)
+    return (lo + hi) / 2  # lo finite, hi inf: inf
+
+
+def _not_reached_nan(x: float) -> float:
+    return float(x) if math.isfinite(x) else math.nan
+
+
+def _mwu(x: np.ndarray, y: np.ndarray) -> float:
+    from scipy.stats import mannwhitneyu
+
+    if x.size == 0 or y.size == 0:
+        return math.nan
+    if np.unique(np.concatenate([x, y])).size == 1:
+        return 1.0  # every value tied: U = nm/2 exactly, no evidence of a difference
+    return float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
+
+
+def _cells_frame(
+    records: Sequence[Record], axes: Sequence[str], final_window: float,
+    thresholds: Iterable[float] | None, smooth: int, n_boot: int, seed: int,
+) -> Any:  # fmt: skip
+    import pandas as pd
+
+    smooth = int(smooth)
+    if smooth < 1:
+        raise ValueError(f"smooth (the moving-mean window) must be >= 1, got {smooth}")
+    n_boot = int(n_boot)
+    if n_boot < 1:
+        raise ValueError(f"n_boot must be >= 1, got {n_boot}")
+    done = [r for r in records if r.complete]
+    if thresholds is None:
+        found = sorted({t for r in done for t in task_thresholds(str(r.config.get("task")))})
+        thresholds = found
+    thresholds = [float(t) for t in thresholds]
+    if any(not math.isfinite(t) for t in thresholds):
+        raise ValueError(f"thresholds must be finite numbers, got {thresholds}")
+    thresholds = sorted(set(thresholds))
+    cell_axes = [a for a in axes if a != "seed"]
+    irf_at = cell_axes.index("irf") if "irf" in cell_axes else None
+
+    members: dict[tuple, list[Record]] = {}
+    for rec in done:
+        flat = _flatten(rec.config)
+        key = [_hashable(_grid_value(flat, a)) for a in cell_axes]
+        for irf in rec.irfs if irf_at is not None else [None]:
+            if irf_at is not None:
+                key[irf_at] = irf
+            members.setdefault(tuple(key), []).append(rec)
+
+    def sort_key(kv: tuple) -> tuple:
+        return tuple((v is None, str(type(v)), v if isinstance(v, (int, float)) else str(v))
+                     for v in kv[0])  # fmt: skip
+
+    groups = sorted(members.items(), key=sort_key)
+    finals = {k: np.array([_final(r.r_ex, final_window) for r in rs]) for k, rs in groups}
+    gamma_at = cell_axes.index("gamma") if "gamma" in cell_axes else None
+
+    def reference(key: tuple) -> tuple | None:
+        if gamma_at is None:
+            return None
+        ref = list(key)
+        ref[gamma_at] = 0.0
+        if tuple(ref) in finals:
+            return tuple(ref)
+        if irf_at is not None:
+            ref[irf_at] = None
+            if tuple(ref) in finals:
+                return tuple(ref)
+        return None
+
+    rows = []
+    for key, rs in groups:
+        x = finals[key]
+        reach = {t: np.array([first_reach(r.r_ex, t, smooth) for r in rs]) for t in thresholds}
+        row = dict(zip(cell_axes, [list(v) if isinstance(v, tuple) else v for v in key],
+                       strict=True))  # fmt: skip
+        row.update(
+            n_runs=len(rs), r_ex_final_mean=float(x.mean()), r_ex_final_median=float(np.median(x)),
+            ci95=list(bootstrap_ci(x, np.mean, n_boot, seed)),
+            batches_to={t: _not_reached_nan(median_inf(v)) for t, v in reach.items()},
+            batches_to_ci95={t: list(bootstrap_ci(v, median_inf, n_boot, seed,
+                                                  method="inverted_cdf"))
+                             for t, v in reach.items()},
+            n_reached={t: int(np.isfinite(v).sum()) for t, v in reach.items()},
+        )  # fmt: skip
+        gamma = key[gamma_at] if gamma_at is not None else None
+        ref = reference(key) if gamma is not None and gamma != 0 else None
+        if ref is not None:
+            row.update(p_value=_mwu(x, finals[ref]), effect_size=cliffs_delta(x, finals[ref]),
+                       n_reference=len(finals[ref]))  # fmt: skip
+        else:
+            row.update(p_value=math.nan, effect_size=math.nan, n_reference=0)
+        rows.append(row)
+    columns = [*cell_axes, "n_runs", "r_ex_final_mean", "r_ex_final_median", "ci95",
+               "batches_to", "batches_to_ci95", "n_reached", "p_value", "p_holm",
+               "effect_size", "n_reference"]  # fmt: skip
+    df = pd.DataFrame(rows, columns=columns)
+    df["p_holm"] = math.nan
+    tested = df["p_value"].notna().to_numpy()
+    if tested.any():
+        df.loc[tested, "p_holm"] = holm(df.loc[tested, "p_value"].to_numpy(dtype=float))
+    df.attrs["thresholds"] = tuple(thresholds)
+    df.attrs["smooth"] = smooth
+    return df
+
+
+def tables(
+    directory: str | Path, final_window: float = 0.1, thresholds: Iterable[float] | None = None,
+    smooth: int = 50, n_boot: int = 2000, seed: int = 0,
+) -> tuple[Any, Any, list[Record]]:  # fmt: skip
+    """(:func:`results`, :func:`cells`, the records) from one reading of the folder."""
+    fw = _check_window(final_window)
+    records = load_records(directory)
+    axes = sweep_axes(directory, records)
+    return (
+        _runs_frame(records, axes, fw),
+        _cells_frame(records, axes, fw, thresholds, smooth, n_boot, seed),
+        records,
+    )
+
+
+def cells(
+    directory: str | Path, final_window: float = 0.1, thresholds: Iterable[float] | None = None,
+    smooth: int = 50, n_boot: int = 2000, seed: int = 0,
+) -> Any:  # fmt: skip
+    """One row per grid cell (the grid values less the seed), complete runs only.
+
+    Parameters
+    ----------
+    directory : the results folder.
+    final_window : fraction of the last batches whose mean R_ex is ``r_ex_final``.
+    thresholds : R_ex levels for ``batches_to``; default the task's
+        ``thresholds`` (cart-pole 1000, hexapod-rescue 5 and 20).
+    smooth : window (batches) of the trailing moving mean for ``batches_to``.
+    n_boot, seed : bootstrap resamples and their seed (for ``ci95``).
+
+    Returns
+    -------
+    pandas.DataFrame with the grid values, n_runs, r_ex_final_mean,
+    r_ex_final_median, ci95 ([lo, hi] of the mean), batches_to (threshold ->
+    median first batch, NaN where not reached by more than half the runs),
+    p_value, p_holm, effect_size (see the module docstring), and the extras
+    batches_to_ci95 (bootstrap interval of that median; inf where the
+    resampled median is not reached), n_reached (threshold -> runs that reach
+    it) and n_reference (runs of the gamma = 0 cell compared against).
+    """
+    return tables(directory, final_window, thresholds, smooth, n_boot, seed)[1]
+
+
+# -- output -----------------------------------------------------------------------
+
+
+def _clean(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {(f"{k:g}" if isinstance(k, float) else str(k)): _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_clean(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def to_json(runs: Any, cells_df: Any) -> dict[str, list[dict[str, Any]]]:
+    """``{"runs": [...], "cells": [...]}``: each run with run_id, complete,
+    batches_done, r_ex_final and its grid values; each cell with its grid
+    values and :data:`CELL_KEYS`. NaN and inf become None (JSON null)."""
+    run_axes = [c for c in runs.columns if c not in (*RUN_KEYS, "wall_time")]
+    cell_axes = [c for c in cells_df.columns if c not in (*CELL_KEYS, *_CELL_EXTRAS)]
+    out_runs = [_clean({k: row[k] for k in (*RUN_KEYS[:1], *run_axes, *RUN_KEYS[1:])})
+                for row in runs.to_dict("records")]  # fmt: skip
+    out_cells = [_clean({k: row[k] for k in (*cell_axes, *CELL_KEYS)})
+                 for row in cells_df.to_dict("records")]  # fmt: skip
+    return {"runs": out_runs, "cells": out_cells}
+
+
+def _fmt(v: float, digits: int = 0) -> str:
+    return "-" if v is None or not math.isfinite(v) else f"{v:.{digits}f}"
+
+
+def _fmt_p(p: float) -> str:
+    if p is None or not math.isfinite(p):
+        return "-"
+    return f"{p:.2g}" if p >= 1e-3 else f"{p:.1e}"
+
+
+def cell_table(cells_df: Any, markdown: bool = False) -> str:
+    """The cell table as aligned text (or a markdown table): grid values, runs,
+    final R_ex (mean [95 % CI], median), per threshold how many runs reach it
+    and the median batch, p (Mann-Whitney U vs gamma = 0), Holm's p and
+    Cliff's delta."""
+    thresholds = cells_df.attrs.get("thresholds", ())
+    cell_axes = [c for c in cells_df.columns if c not in (*CELL_KEYS, *_CELL_EXTRAS)]
+    head = [*cell_axes, "runs", "R_ex final mean [95% CI]", "median"]
+    for t in thresholds:
+        head += [f"reached {t:g}", f"batches to {t:g}"]
+    head += ["p vs gamma=0", "p Holm", "Cliff's delta"]
+    rows = []
+    for r in cells_df.to_dict("records"):
+        line = []
+        for a in cell_axes:
+            v = r[a]
+            if a == "gamma" and isinstance(v, (int, float)):
+                line.append(f"{100 * v:g} %")
+            else:
+                line.append("-" if v is None else (",".join(v) if isinstance(v, list) else str(v)))
+        lo, hi = r["ci95"]
+        line += [str(r["n_runs"]),
+                 f"{_fmt(r['r_ex_final_mean'])} [{_fmt(lo)}, {_fmt(hi)}]",
+                 _fmt(r["r_ex_final_median"])]  # fmt: skip
+        for t in thresholds:
+            line += [f"{r['n_reached'][t]}/{r['n_runs']}", _fmt(r["batches_to"][t])]
+        line += [_fmt_p(r["p_value"]), _fmt_p(r["p_holm"]), _fmt(r["effect_size"], 2)]
+        rows.append(line)
+    if markdown:
+        out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        out += ["| " + " | ".join(r) + " |" for r in rows]
+        return "\n".join(out)
+    widths = [max(len(h), *(len(r[i]) for r in rows)) if rows else len(h)
+              for i, h in enumerate(head)]  # fmt: skip
+    fmt = "  ".join(f"{{:>{w}}}" for w in widths)
+    return "\n".join([fmt.format(*head)] + [fmt.format(*r) for r in rows])
