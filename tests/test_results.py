@@ -254,3 +254,47 @@ def test_json_has_exactly_the_issue_keys(folder):
     zero = [c for c in doc["cells"] if c["gamma"] == 0.0]
     assert zero and all(c["p_value"] is None and c["p_holm"] is None for c in zero)
     assert all(set(c["batches_to"]) == {"1000"} and len(c["ci95"]) == 2 for c in doc["cells"])
+
+
+def test_results_cli_table_json_csv_and_errors(folder, tmp_path_factory):
+    from click.testing import CliRunner
+
+    from infomotiv.cli import main
+
+    out, arrays = folder
+    runner = CliRunner()
+    res = runner.invoke(main, ["results", str(out), "--threshold", "1000", "--smooth", "5"])
+    assert res.exit_code == 0, res.output
+    lines = res.stdout.splitlines()
+    assert "batches to 1000" in lines[0] and "p Holm" in lines[0]
+    assert sum(" 6 " in ln for ln in lines[1:7]) == 6 and "36 complete runs of 37" in res.stdout
+    doc = json.loads(
+        runner.invoke(main, ["results", str(out), "--json", "--threshold", "1000"]).stdout
+    )
+    ref = experiments.cells(out, thresholds=[1000])
+    assert [c["p_value"] for c in doc["cells"]] == [
+        None if math.isnan(p) else p for p in ref.p_value
+    ]
+    csv = tmp_path_factory.mktemp("csv") / "cells.csv"
+    res = runner.invoke(main, ["results", str(out), "--csv", str(csv), "--threshold", "1000"])
+    assert res.exit_code == 0, res.output
+    import pandas as pd
+
+    table = pd.read_csv(csv)
+    assert {"ci95_lo", "ci95_hi", "batches_to_1000", "p_holm"} <= set(table.columns)
+    np.testing.assert_allclose(table.r_ex_final_mean, ref.r_ex_final_mean)
+    for args, msg in [
+        (["results", str(out), "--smooth", "0"], "--smooth"),
+        (["results", str(out), "--final-window", "2"], "final_window"),
+        (["results", str(out / "nope")], "does not exist"),
+        (["results", str(out), "--threshold", "x"], "--threshold"),
+    ]:
+        bad = runner.invoke(main, args)
+        assert bad.exit_code != 0 and msg in bad.stderr, bad.output
+    empty = tmp_path_factory.mktemp("empty")
+    bad = runner.invoke(main, ["results", str(empty)])
+    assert bad.exit_code != 0 and "no run records" in bad.stderr
+    npz = next(out.glob("*.npz"))
+    npz.write_bytes(b"junk")
+    res = runner.invoke(main, ["results", str(out)])
+    assert res.exit_code == 0 and res.stderr.count("\n") == 1 and npz.stem in res.stderr

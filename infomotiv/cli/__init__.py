@@ -1,5 +1,6 @@
 """Command-line interface: a thin click layer over the Python API, a module per
-command (``estimate``, ``run``, ``sweep``, ``plot``, ``render``) and one for the
+command (``estimate``, ``run``, ``sweep``, ``results``, ``plot``, ``render``,
+``reproduce``) and one for the
 shared option parsing. The library never imports this package.
 """
 
@@ -11,6 +12,7 @@ from ._options import parse_param
 from .estimate import EXAMPLE_TRACE, estimate_command, load_trace
 from .plot import plot_command
 from .render import render_command
+from .results import results_command
 from .run import run_command
 from .sweep import sweep_command
 
@@ -23,7 +25,9 @@ def main() -> None:
     """infomotiv: information-driven robot learning (Zahedi, Martius & Ay 2013)."""
 
 
-for _command in (estimate_command, run_command, sweep_command, plot_command, render_command):
+for _command in (
+    estimate_command, run_command, sweep_command, results_command, plot_command, render_command,
+):  # fmt: skip
     main.add_command(_command)
 
 

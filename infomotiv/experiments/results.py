@@ -49,9 +49,8 @@ import numpy as np
 
 __all__ = [
     "Record", "load_records", "sweep_axes", "results", "cells", "tables", "to_json",
-    "cell_table", "holm", "cliffs_delta", "bootstrap_ci", "first_reach", "median_inf",
-    "task_thresholds",
-    "DamagedRecordWarning",
+    "cell_table", "table_notes", "holm", "cliffs_delta", "bootstrap_ci", "first_reach",
+    "median_inf", "task_thresholds", "DamagedRecordWarning",
 ]  # fmt: skip
 
 #: the grid axes every folder has
@@ -445,6 +444,7 @@ def _cells_frame(
         df.loc[tested, "p_holm"] = holm(df.loc[tested, "p_value"].to_numpy(dtype=float))
     df.attrs["thresholds"] = tuple(thresholds)
     df.attrs["smooth"] = smooth
+    df.attrs["final_window"] = final_window
     return df
 
 
@@ -565,3 +565,25 @@ def cell_table(cells_df: Any, markdown: bool = False) -> str:
               for i, h in enumerate(head)]  # fmt: skip
     fmt = "  ".join(f"{{:>{w}}}" for w in widths)
     return "\n".join([fmt.format(*head)] + [fmt.format(*r) for r in rows])
+
+
+def table_notes(cells_df: Any, runs: Any | None = None) -> str:
+    """What the columns of :func:`cell_table` are, and which runs it counts."""
+    smooth = cells_df.attrs.get("smooth", "?")
+    fw = cells_df.attrs.get("final_window", 0.1)
+    m = int(cells_df["p_value"].notna().sum()) if len(cells_df) else 0
+    lines = []
+    if runs is not None:
+        n, done = len(runs), int(runs["complete"].sum())
+        lines.append(f"{done} complete runs of {n} in the folder (incomplete ones not counted).")
+    lines.append(
+        f"R_ex final: mean R_ex over the last {100 * fw:g} % of a run's batches; CI: percentile "
+        "bootstrap of the mean over runs. reached t: runs whose "
+        f"{smooth}-batch moving mean of R_ex reaches t; batches to t: the median first batch "
+        "('-': not reached by more than half of the runs)."
+    )
+    lines.append(
+        "p: two-sided Mann-Whitney U of final R_ex against the gamma = 0 cell; p Holm: "
+        f"Holm-adjusted over the {m} gamma > 0 cells; Cliff's delta: P(X > Y) - P(X < Y)."
+    )
+    return "\n".join(lines)
