@@ -8,6 +8,8 @@
 
 from __future__ import annotations
 
+import math
+import time
 from pathlib import Path
 from typing import Any
 
@@ -56,6 +58,8 @@ def run_command(
     from ..registry import PluginLoadError, UnknownNameError
 
     kwargs = component_kwargs(**components)
+    before = _record_stamps(out)
+    t0 = time.perf_counter()
     try:
         res = run(
             task=task, irf=None if irf == "none" else irf, gamma=gamma, batches=batches,
@@ -65,9 +69,48 @@ def run_command(
         raise click.ClickException(str(exc)) from None
     except (ValueError, TypeError, PluginLoadError, OSError) as exc:
         raise click.ClickException(str(exc).splitlines()[0]) from None
+    spent = time.perf_counter() - t0
     name = run_id(res.config)
+    stamp = before.get(name)
+    if stamp is not None and stamp == _record_stamps(out).get(name):
+        how = (f"loaded from an earlier record (not rerun; it took {res.wall_time:.1f} s "
+               f"of run time then)")  # fmt: skip
+    elif stamp is not None:
+        how = (f"continued from a checkpoint: {spent:.1f} s now, {res.wall_time:.1f} s of "
+               f"run time in all")  # fmt: skip
+    else:
+        how = f"ran in {res.wall_time:.1f} s"
+    click.echo(f"{out / name}.npz: {len(res.r_ex)} batches, {how}")
+    click.echo(summary(res))
+
+
+def _record_stamps(out: Path) -> dict[str, int]:
+    """run_id -> modification time (ns) of its .json record in ``out``."""
+    if not out.is_dir():
+        return {}
+    return {p.stem: p.stat().st_mtime_ns for p in out.glob("*.json")}
+
+
+def summary(res: Any) -> str:
+    """What the run's R_ex amounts to: last 10 % mean and best, against the
+    task's scale (``reward_scale``) and its thresholds."""
+    from .. import tasks
+    from ..experiments.results import first_reach
+
     tail = res.r_ex[-max(1, len(res.r_ex) // 10) :].mean()
-    click.echo(
-        f"{out / name}.npz: {len(res.r_ex)} batches in {res.wall_time:.1f} s; "
-        f"mean R_ex over the last 10% {tail:.1f}, best R_ex {res.best_r_ex:.1f}"
-    )
+    cfg = res.config
+    try:
+        task = tasks.get(cfg["task"], **(cfg.get("task_params") or {}))
+    except Exception:  # a task that cannot be rebuilt here: say nothing about its scale
+        return f"R_ex: mean over the last 10 % of batches {tail:.1f}, best {res.best_r_ex:.1f}"
+    scale = float(task.reward_scale)
+    text = (f"R_ex: mean over the last 10 % of batches {tail:.4g}, best episode "
+            f"{res.best_r_ex:.4g}; task scale (reward_scale) {scale:g}")  # fmt: skip
+    parts = []
+    for t in getattr(task, "thresholds", ()):
+        n = first_reach(res.r_ex, t, 50)
+        parts.append(f"threshold {t:g} " + (f"reached at batch {n:.0f}" if n < math.inf
+                                               else "not reached"))  # fmt: skip
+    if parts:
+        text += "; " + ", ".join(parts) + " (50-batch moving mean of R_ex)"
+    return text
