@@ -12,6 +12,7 @@ from ._options import parse_param
 from .estimate import EXAMPLE_TRACE, estimate_command, load_trace
 from .plot import plot_command
 from .render import render_command
+from .reproduce import reproduce_command
 from .results import results_command
 from .run import run_command
 from .sweep import sweep_command
@@ -27,6 +28,7 @@ def main() -> None:
 
 for _command in (
     estimate_command, run_command, sweep_command, results_command, plot_command, render_command,
+    reproduce_command,
 ):  # fmt: skip
     main.add_command(_command)
 
