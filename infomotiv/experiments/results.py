@@ -390,8 +390,11 @@ def _cells_frame(
                 key[irf_at] = irf
             members.setdefault(tuple(key), []).append(rec)
 
+    rank = {"pi": "0", "entropy": "1"}  # the paper's order
+
     def sort_key(kv: tuple) -> tuple:
-        return tuple((v is None, str(type(v)), v if isinstance(v, (int, float)) else str(v))
+        return tuple((v is None, isinstance(v, (int, float)),
+                      v if isinstance(v, (int, float)) else rank.get(v, str(v)))
                      for v in kv[0])  # fmt: skip
 
     groups = sorted(members.items(), key=sort_key)
@@ -582,8 +585,12 @@ def table_notes(cells_df: Any, runs: Any | None = None) -> str:
         f"{smooth}-batch moving mean of R_ex reaches t; batches to t: the median first batch "
         "('-': not reached by more than half of the runs)."
     )
-    lines.append(
-        "p: two-sided Mann-Whitney U of final R_ex against the gamma = 0 cell; p Holm: "
-        f"Holm-adjusted over the {m} gamma > 0 cells; Cliff's delta: P(X > Y) - P(X < Y)."
-    )
+    if m:
+        lines.append(
+            "p: two-sided Mann-Whitney U of final R_ex against the gamma = 0 cell with the same "
+            f"other grid values; p Holm: Holm-adjusted over the {m} tested gamma > 0 cells; "
+            "Cliff's delta: P(X > Y) - P(X < Y), X a run of the cell, Y one at gamma = 0."
+        )
+    else:
+        lines.append("p, p Holm, Cliff's delta: no gamma = 0 cell to compare with (yet).")
     return "\n".join(lines)
