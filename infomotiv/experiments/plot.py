@@ -257,7 +257,9 @@ def plot_sweep(
         cells_df = _cells_frame(records, axes, _check_window(final_window),
                                         thresholds, smooth, n_boot, seed)  # fmt: skip
         if not cells_df.attrs["thresholds"]:
-            raise ValueError("no thresholds: the task defines none, give thresholds=[...]")
+            raise ValueError(
+                "no thresholds: the task defines none; give thresholds=[...] (--threshold X)"
+            )
         fig = _plot_thresholds(records, cells_df, axes, by_axes, smooth, title)
     if out is not None:
         _save(fig, out)
