@@ -29,33 +29,50 @@ def texts(fig):
     return [t.get_text() for ax in fig.axes for t in ax.texts] + [t.get_text() for t in fig.texts]
 
 
-def test_curves_layout_one_column_per_irf_and_one_curve_per_gamma(folder):
+def test_curves_layout_per_irf_an_r_ex_and_an_r_in_panel_one_curve_per_gamma(folder):
     out = folder / "fig.png"
     fig = plot_sweep(folder, out=out, smooth=5)
     assert out.read_bytes()[:8] == PNG
-    axes = np.array(fig.axes).reshape(2, 2)
-    assert [a.get_title() for a in axes[0]] == ["IRF = PI", "IRF = entropy"]
-    for ax in axes.ravel():
+    pi_ex, pi_in, h_ex, h_in = fig.axes  # the paper's row: PI R_ex, R_in, entropy R_ex, R_in
+    assert [a.get_title() for a in fig.axes] == ["IRF = PI"] * 2 + ["IRF = entropy"] * 2
+    for ax in fig.axes:
         labels = [ln.get_label() for ln in ax.lines]
         assert len(ax.lines) == 3 and "gamma = 0 % (n=6)" in labels[0]
     # PI and entropy never share an R_in axis; the shared gamma = 0 run logs both
-    assert not axes[1, 0].get_shared_y_axes().joined(axes[1, 0], axes[1, 1])
-    assert "PI" in axes[1, 0].get_ylabel() and "entropy" in axes[1, 1].get_ylabel()
-    np.testing.assert_allclose(axes[1, 0].lines[0].get_ydata(), 0.3)
-    np.testing.assert_allclose(axes[1, 1].lines[0].get_ydata(), 0.9)
+    assert not pi_in.get_shared_y_axes().joined(pi_in, h_in)
+    assert "PI" in pi_in.get_ylabel() and "entropy" in h_in.get_ylabel()
+    assert pi_ex.get_ylim() == h_ex.get_ylim()  # one R_ex scale
+    np.testing.assert_allclose(pi_in.lines[0].get_ydata(), 0.3)
+    np.testing.assert_allclose(h_in.lines[0].get_ydata(), 0.9)
     # the R_ex line is the mean over seeds of each run's smoothed curve
     from infomotiv.experiments.results import load_records
 
     recs = [r for r in load_records(folder) if r.config["gamma"] == 0.05
             and r.config["irf"] == "pi"]  # fmt: skip
     ref = _smooth(np.stack([r.r_ex for r in recs]), 5).mean(axis=0)
-    np.testing.assert_allclose(axes[0, 0].lines[2].get_ydata(), ref)
+    np.testing.assert_allclose(pi_ex.lines[2].get_ydata(), ref)
     assert "6 seeds" in fig._suptitle.get_text() and "cartpole-swingup" in fig._suptitle.get_text()
     note = " ".join(texts(fig))
     assert "inter-quartile range over seeds" in note and "moving mean over 5 batches" in note
     # colours follow a sequential map: gamma = 0 darkest
-    lum = [np.dot(ln.get_color()[:3], [0.3, 0.6, 0.1]) for ln in axes[0, 0].lines]
+    lum = [np.dot(ln.get_color()[:3], [0.3, 0.6, 0.1]) for ln in pi_ex.lines]
     assert lum == sorted(lum)
+
+
+def test_another_grid_axis_gives_one_row_per_value(tmp_path):
+    rng = np.random.default_rng(12)
+    for angle in ("wrapped", "unwrapped"):
+        for g in (0.0, 0.05):
+            for seed in range(2):
+                write_record(tmp_path, "pi", g, seed, curve(rng, 10, 5), angle_input=angle)
+    fig = plot_sweep(tmp_path, smooth=3)
+    assert np.array(fig.axes).size == 4
+    assert fig.axes[0].get_title() == "IRF = PI, angle_input = unwrapped"
+    assert fig.axes[2].get_title() == "IRF = PI, angle_input = wrapped"
+    fig = plot_sweep(tmp_path, smooth=3, by="angle_input", metrics=("r_ex",))
+    assert [ln.get_label() for ln in fig.axes[0].lines] == [
+        "angle_input = unwrapped (n=2)", "angle_input = wrapped (n=2)"
+    ]  # fmt: skip
 
 
 def test_thresholds_figure_marks_the_significant_cells(folder):

@@ -267,75 +267,86 @@ def plot_sweep(
 
 
 def _plot_curves(records, axes, by_axes, metrics, smooth, title) -> Any:
+    """The paper's layout: a row per value of the other grid axes (controller,
+    wall height), per IRF a column for each metric, a curve per value of ``by``."""
     import matplotlib.pyplot as plt
 
     from .results import _flatten, _grid_value, _hashable
 
     panel_axes = [a for a in axes if a not in ("seed", *by_axes)]
-    # (panel key, curve key) -> [(record, irf of the panel)]
+    col_axes = ["irf"] if "irf" in panel_axes else []
+    row_axes = [a for a in panel_axes if a != "irf"]
+    # (row key, column key) -> curve key -> [(record, irf of the panel)]
     groups: dict[tuple, dict[tuple, list]] = {}
     for rec in records:
         flat = _flatten(rec.config)
         for irf in rec.irfs:
             vals = {a: (irf if a == "irf" else _hashable(_grid_value(flat, a))) for a in axes}
-            pkey = tuple(vals[a] for a in panel_axes)
+            pkey = (tuple(vals[a] for a in row_axes), tuple(vals[a] for a in col_axes))
             ckey = tuple(vals[a] for a in by_axes)
             groups.setdefault(pkey, {}).setdefault(ckey, []).append((rec, irf))
 
-    order = _order
-
-    pkeys = sorted(groups, key=order)
-    ckeys = sorted({c for g in groups.values() for c in g}, key=order)
+    rkeys = sorted({k[0] for k in groups}, key=_order)
+    ikeys = sorted({k[1] for k in groups}, key=_order)
+    ckeys = sorted({c for g in groups.values() for c in g}, key=_order)
     cmap = plt.get_cmap("viridis")
     colours = {c: cmap(0.85 * i / max(1, len(ckeys) - 1)) for i, c in enumerate(ckeys)}
-    ncol, nrow = len(pkeys), len(metrics)
-    fig, grid_ax = plt.subplots(nrow, ncol, figsize=(4.6 * ncol + 0.4, 2.9 * nrow + 1.2),
+    nrow, ncol = len(rkeys), len(ikeys) * len(metrics)
+    fig, grid_ax = plt.subplots(nrow, ncol, figsize=(3.9 * ncol + 0.4, 3.0 * nrow + 1.2),
                                 squeeze=False, sharex=True)  # fmt: skip
     counts = []
-    for j, pkey in enumerate(pkeys):
-        pvals = dict(zip(panel_axes, pkey, strict=True))
-        irf = pvals.get("irf")
-        for ckey in ckeys:
-            members = groups[pkey].get(ckey)
-            if not members:
-                continue
-            counts.append(len(members))
-            for i, metric in enumerate(metrics):
-                ys = []
-                for rec, r_irf in members:
-                    if metric == "r_ex":
-                        ys.append(rec.r_ex)
-                    elif metric == "r_in":
-                        ys.append(rec.r_in.get(r_irf, np.full(len(rec.r_ex), np.nan)))
-                    else:
-                        ys.append(_load_metric(rec, metric))
-                n = min(len(y) for y in ys)
-                Y = _smooth(np.stack([np.asarray(y)[:n] for y in ys]), smooth)
-                x = np.arange(1, n + 1)
+    for i, rkey in enumerate(rkeys):
+        for j0, ikey in enumerate(ikeys):
+            group = groups.get((rkey, ikey), {})
+            irf = ikey[0] if ikey else None
+            for ckey in ckeys:
+                members = group.get(ckey)
+                if not members:
+                    continue
+                counts.append(len(members))
                 label = ", ".join(_fmt_value(a, v) for a, v in zip(by_axes, ckey, strict=True))
-                ax = grid_ax[i, j]
-                ax.plot(x, Y.mean(axis=0), color=colours[ckey], lw=1.3,
-                        label=f"{label} (n={len(members)})")  # fmt: skip
-                ax.fill_between(x, np.percentile(Y, 25, axis=0), np.percentile(Y, 75, axis=0),
-                                color=colours[ckey], alpha=0.15, lw=0)  # fmt: skip
-        head = ", ".join(_fmt_value(a, v) for a, v in pvals.items()) or "all runs"
-        grid_ax[0, j].set_title(head, fontsize=10)
-        for i, metric in enumerate(metrics):
-            ax = grid_ax[i, j]
-            if metric == "r_in":
-                norm = _normalised(groups[pkey])
-                what = {"pi": "PI, I(S_t+1; S_t)", "entropy": "entropy, H(S_t)"}.get(irf, "none")
-                ax.set_ylabel(f"R_in: {what}" + (" / log|S|" if norm else ""))
-            else:
-                ax.set_ylabel(METRICS[metric].replace(" (intrinsic, normalised)", ""))
-            ax.grid(alpha=0.3)
-        grid_ax[-1, j].set_xlabel("batch")
-    if "r_ex" in metrics and ncol > 1:  # one R_ex scale across the IRFs
-        row = grid_ax[metrics.index("r_ex")]
-        lo = min(a.get_ylim()[0] for a in row)
-        hi = max(a.get_ylim()[1] for a in row)
-        for a in row:
-            a.set_ylim(lo, hi)
+                for m, metric in enumerate(metrics):
+                    ys = []
+                    for rec, r_irf in members:
+                        if metric == "r_ex":
+                            ys.append(rec.r_ex)
+                        elif metric == "r_in":
+                            ys.append(rec.r_in.get(r_irf, np.full(len(rec.r_ex), np.nan)))
+                        else:
+                            ys.append(_load_metric(rec, metric))
+                    n = min(len(y) for y in ys)
+                    Y = _smooth(np.stack([np.asarray(y)[:n] for y in ys]), smooth)
+                    x = np.arange(1, n + 1)
+                    ax = grid_ax[i, j0 * len(metrics) + m]
+                    ax.plot(x, Y.mean(axis=0), color=colours[ckey], lw=1.3,
+                            label=f"{label} (n={len(members)})")  # fmt: skip
+                    ax.fill_between(x, np.percentile(Y, 25, axis=0),
+                                    np.percentile(Y, 75, axis=0), color=colours[ckey],
+                                    alpha=0.15, lw=0)  # fmt: skip
+            named = [*zip(col_axes, ikey, strict=True), *zip(row_axes, rkey, strict=True)]
+            head = ", ".join(_fmt_value(a, v) for a, v in named)
+            for m, metric in enumerate(metrics):
+                ax = grid_ax[i, j0 * len(metrics) + m]
+                if metric == "r_in":
+                    norm = _normalised(group)
+                    what = {"pi": "PI, I(S_t+1; S_t)", "entropy": "entropy, H(S_t)"}.get(
+                        irf, "none"
+                    )
+                    ax.set_ylabel(f"R_in: {what}" + (" / log|S|" if norm else ""))
+                else:
+                    ax.set_ylabel(METRICS[metric].replace(" (intrinsic, normalised)", ""))
+                ax.set_title(head or "all runs", fontsize=9)
+                ax.grid(alpha=0.3)
+                if i == nrow - 1:
+                    ax.set_xlabel("batch")
+        if "r_ex" in metrics and len(ikeys) > 1:  # one R_ex scale across the IRFs of a row
+            row = [
+                grid_ax[i, j0 * len(metrics) + metrics.index("r_ex")] for j0 in range(len(ikeys))
+            ]
+            lo = min(a.get_ylim()[0] for a in row)
+            hi = max(a.get_ylim()[1] for a in row)
+            for a in row:
+                a.set_ylim(lo, hi)
     grid_ax[0, 0].legend(fontsize=7, loc="best")
     batches = max(len(r.r_ex) for r in records)
     fig.suptitle(title or f"{_describe(records, axes)}: {_seeds_text(counts)} per curve, "
