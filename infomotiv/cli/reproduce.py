@@ -88,6 +88,7 @@ def reproduce_command(name, seeds, batches, out, jobs, list_, quiet) -> None:
     from ..experiments.plot import plot_sweep
     from ..experiments.sweep import sweep
     from .results import load_tables
+    from .run import _record_stamps
 
     if list_:
         for key, spec in REPRODUCTIONS.items():
@@ -111,12 +112,15 @@ def reproduce_command(name, seeds, batches, out, jobs, list_, quiet) -> None:
     configs = configs_of(name, seeds, batches, shared)
     click.echo(f"{spec['what']}: {len(configs)} runs ({seeds} seeds x {batches} batches) "
                f"into {out}", err=True)  # fmt: skip
+    before = _record_stamps(out)
     t0 = time.perf_counter()
     try:
         sweep(out, configs=configs, n_jobs=jobs, progress=not quiet)
     except (ValueError, TypeError, OSError) as exc:
         raise click.ClickException(str(exc).splitlines()[0]) from None
     wall = time.perf_counter() - t0
+    after = _record_stamps(out)
+    fresh = sum(1 for k, v in after.items() if before.get(k) != v)
     runs, cells, _ = load_tables(out, (), 50, 0.1, 2000, 0)
     figure = out / "curves.png"
     plot_sweep(out, out=figure, smooth=max(1, batches // 100))
@@ -124,4 +128,5 @@ def reproduce_command(name, seeds, batches, out, jobs, list_, quiet) -> None:
 
     click.echo(cell_table(cells))
     click.echo(table_notes(cells, runs))
-    click.echo(f"{len(configs)} runs in {wall:.0f} s wall time; figure: {figure}")
+    click.echo(f"{len(configs)} runs ({fresh} computed now, the others loaded from earlier "
+               f"records) in {wall:.0f} s wall time; figure: {figure}")  # fmt: skip
