@@ -429,6 +429,7 @@ def _plot_thresholds(records, cells_df, axes, by_axes, smooth, title) -> Any:
                                 textcoords="offset points", ha="center", fontsize=6,
                                 color="0.4")  # fmt: skip
             ax.set_ylim(0, top * 1.05)
+            ax.set_xlim(-0.6, len(xs) - 0.4)
             ax.set_xticks(range(len(xs)))
             ax.set_xticklabels([", ".join(_fmt_value(a, v) for a, v in zip(by_axes, x, strict=True))
                                 for x in xs], fontsize=8, rotation=20)  # fmt: skip
