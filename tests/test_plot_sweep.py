@@ -119,3 +119,11 @@ def test_plot_cli(folder, tmp_path_factory):
     write_record(lone, "pi", 0.0, 0, np.zeros(BATCHES))
     res = runner.invoke(main, ["plot", str(lone), "--by", "task_params.controller"])
     assert res.exit_code != 0 and "not a grid axis" in res.stderr
+
+
+def test_plot_skips_a_damaged_record_with_one_warning_line(folder):
+    npz = sorted(folder.glob("*.npz"))[3]
+    npz.write_bytes(npz.read_bytes()[:50])
+    res = CliRunner().invoke(main, ["plot", str(folder), "--smooth", "5", "--metric", "r_ex"])
+    assert res.exit_code == 0, res.output
+    assert res.stderr.count("\n") == 1 and npz.stem in res.stderr and "damaged" in res.stderr
