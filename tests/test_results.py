@@ -298,3 +298,19 @@ def test_results_cli_table_json_csv_and_errors(folder, tmp_path_factory):
     npz.write_bytes(b"junk")
     res = runner.invoke(main, ["results", str(out)])
     assert res.exit_code == 0 and res.stderr.count("\n") == 1 and npz.stem in res.stderr
+
+
+def test_a_seed_counts_once_per_cell(tmp_path):
+    rng = np.random.default_rng(6)
+    for seed in range(3):
+        y = curve(rng, 0, None)
+        write_record(tmp_path, "pi", 0.0, seed, y)  # today's one-IRF gamma = 0 record
+        write_record(tmp_path, ["entropy", "pi"], 0.0, seed, y)  # and a shared one
+    write_record(tmp_path, "pi", 0.0, 0, curve(rng, 9, 5), angle_input="x")  # another run
+    with pytest.warns(UserWarning, match="3 run.*repeat the R_ex"):
+        df = experiments.cells(tmp_path, thresholds=[])
+    assert R.sweep_axes(tmp_path) == ["irf", "gamma", "task_params.angle_input", "seed"]
+    (tmp_path / "sweep.json").write_text(json.dumps({"axes": ["irf", "gamma", "seed"]}))
+    with pytest.warns(UserWarning, match="3 run.*repeat the R_ex"):
+        df = experiments.cells(tmp_path, thresholds=[])
+    assert dict(zip(df.irf, df.n_runs, strict=True)) == {"pi": 4, "entropy": 3}

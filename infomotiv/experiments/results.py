@@ -382,13 +382,27 @@ def _cells_frame(
     irf_at = cell_axes.index("irf") if "irf" in cell_axes else None
 
     members: dict[tuple, list[Record]] = {}
+    duplicates = 0
     for rec in done:
         flat = _flatten(rec.config)
         key = [_hashable(_grid_value(flat, a)) for a in cell_axes]
         for irf in rec.irfs if irf_at is not None else [None]:
             if irf_at is not None:
                 key[irf_at] = irf
-            members.setdefault(tuple(key), []).append(rec)
+            # a shared gamma = 0 run and an older one-IRF gamma = 0 run of the
+            # same seed are the same learning (bit-identical R_ex): count it once
+            cell = members.setdefault(tuple(key), [])
+            if any(r.config.get("seed") == rec.config.get("seed")
+                   and np.array_equal(r.r_ex, rec.r_ex) for r in cell):  # fmt: skip
+                duplicates += 1
+                continue
+            cell.append(rec)
+    if duplicates:
+        warnings.warn(
+            f"{duplicates} run(s) repeat the R_ex of a run of the same seed in their cell "
+            "(the same learning); each is counted once",
+            stacklevel=3,
+        )
 
     rank = {"pi": "0", "entropy": "1"}  # the paper's order
 
