@@ -26,7 +26,8 @@ batches. Per cell (the grid values less the seed; complete runs only):
   against the gamma = 0 cell with the same other grid values (a gamma = 0 run
   whose ``config["irf"]`` is a list belongs to the gamma = 0 cell of every IRF
   it lists; where the cell's IRF has no gamma = 0 cell, the irf = None one
-  serves: with gamma = 0 the learning does not depend on the IRF);
+  serves: with gamma = 0 the learning does not depend on the IRF; a run with
+  the same seed and bit-identical R_ex as one already in the cell counts once);
 * ``p_holm``: Holm's step-down adjustment over the folder's gamma > 0 cells,
   p_(i) -> max_{j <= i} min(1, (m - j + 1) p_(j)) for p sorted ascending
   (Holm 1979), which controls the family-wise error rate;
