@@ -6,7 +6,7 @@ import pytest
 from click.testing import CliRunner
 
 from infomotiv.cli import main
-from infomotiv.experiments.plot import _smooth, plot_sweep
+from infomotiv.experiments.plot import moving_mean, plot_sweep
 
 from .test_results import BATCHES, curve, write_record
 
@@ -49,7 +49,7 @@ def test_curves_layout_per_irf_an_r_ex_and_an_r_in_panel_one_curve_per_gamma(fol
 
     recs = [r for r in load_records(folder) if r.config["gamma"] == 0.05
             and r.config["irf"] == "pi"]  # fmt: skip
-    ref = _smooth(np.stack([r.r_ex for r in recs]), 5).mean(axis=0)
+    ref = moving_mean(np.stack([r.r_ex for r in recs]), 5).mean(axis=0)
     np.testing.assert_allclose(pi_ex.lines[2].get_ydata(), ref)
     assert "6 seeds" in fig._suptitle.get_text() and "cartpole-swingup" in fig._suptitle.get_text()
     note = " ".join(texts(fig))
@@ -127,3 +127,11 @@ def test_plot_skips_a_damaged_record_with_one_warning_line(folder):
     res = CliRunner().invoke(main, ["plot", str(folder), "--smooth", "5", "--metric", "r_ex"])
     assert res.exit_code == 0, res.output
     assert res.stderr.count("\n") == 1 and npz.stem in res.stderr and "damaged" in res.stderr
+
+
+def test_moving_mean_against_a_loop_with_shrinking_ends():
+    y = np.random.default_rng(0).normal(size=(2, 17))
+    for w in (1, 2, 5, 6, 40):
+        ref = [[row[max(0, i - w // 2) : min(17, i + w - w // 2)].mean() for i in range(17)]
+               for row in y]  # fmt: skip
+        np.testing.assert_allclose(moving_mean(y, w), ref, rtol=1e-12, atol=1e-12)

@@ -30,7 +30,7 @@ import numpy as np
 from .._io import atomic_write
 from .run import RunResult
 
-__all__ = ["group_results", "curves", "plot_results", "plot_sweep", "METRICS"]
+__all__ = ["group_results", "curves", "moving_mean", "plot_results", "plot_sweep", "METRICS"]
 
 METRICS = {"r_ex": "R_ex (extrinsic)", "r_in": "R_in (intrinsic, normalised)",
            "reward": "combined reward", "beta": "beta"}  # fmt: skip
@@ -67,6 +67,21 @@ def _smooth(y: np.ndarray, window: int) -> np.ndarray:
     return np.apply_along_axis(
         lambda r: np.convolve(np.pad(r, pad, mode="edge"), k, mode="valid"), -1, y
     )
+
+
+def moving_mean(y: np.ndarray, window: int) -> np.ndarray:
+    """Centred moving mean over ``window`` batches along the last axis; near the
+    ends the window shrinks to the batches there are (no padding, so a last
+    batch's value is not repeated)."""
+    y = np.asarray(y, dtype=np.float64)
+    n = y.shape[-1]
+    if window <= 1 or n == 0:
+        return y
+    c = np.concatenate([np.zeros(y.shape[:-1] + (1,)), np.cumsum(y, axis=-1)], axis=-1)
+    i = np.arange(n)
+    lo = np.clip(i - window // 2, 0, n)
+    hi = np.clip(i + window - window // 2, 0, n)
+    return (c[..., hi] - c[..., lo]) / (hi - lo)
 
 
 def curves(
@@ -315,7 +330,7 @@ def _plot_curves(records, axes, by_axes, metrics, smooth, title) -> Any:
                         else:
                             ys.append(_load_metric(rec, metric))
                     n = min(len(y) for y in ys)
-                    Y = _smooth(np.stack([np.asarray(y)[:n] for y in ys]), smooth)
+                    Y = moving_mean(np.stack([np.asarray(y)[:n] for y in ys]), smooth)
                     x = np.arange(1, n + 1)
                     ax = grid_ax[i, j0 * len(metrics) + m]
                     ax.plot(x, Y.mean(axis=0), color=colours[ckey], lw=1.3,
