@@ -6,26 +6,21 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from hypothesis.extra import numpy as hnp
 
 from infomotiv import estimators
 from infomotiv.estimators.binned import BinnedEstimator
+from infomotiv.testing import strategies as sst
 
 from .reference import bin_columns, plugin_entropy, plugin_mi
 
 LN2 = math.log(2)
 
-finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False, allow_subnormal=False)
-# a coarse grid too, so that ties and repeated rows are common
-values = st.one_of(finite, st.integers(-4, 4).map(float), st.sampled_from([0.5, 1e-3, -2.25]))
+finite = sst.FINITE
 
 
 def arrays(min_rows=2, max_rows=60, max_cols=3):
-    return st.integers(1, max_cols).flatmap(
-        lambda d: hnp.arrays(
-            np.float64, st.tuples(st.integers(min_rows, max_rows), st.just(d)), elements=values
-        )
-    )
+    """Continuous, discrete and tied streams, some with constant columns."""
+    return sst.sensor_streams(min_rows=min_rows, max_rows=max_rows, max_cols=max_cols)
 
 
 # -- equality with the numpy reference, for any data ------------------------------------------
@@ -60,6 +55,14 @@ def test_pi_equals_reference(S, bins, lag):
     c = bin_columns(S, bins)  # edges from the whole series
     ref = plugin_mi(c[:-lag], c[lag:])
     assert est.predictive_information(S, lag=lag) == pytest.approx(ref, abs=1e-12)
+
+
+@given(sst.short_series(min_rows=3), st.integers(1, 10))
+def test_pi_of_short_series_equals_reference(S, bins):
+    """The shortest series PI accepts (T = lag + 2 .. 5): one to three pairs."""
+    est = BinnedEstimator(bins=bins, base="e")
+    c = bin_columns(S, bins)
+    assert est.predictive_information(S) == pytest.approx(plugin_mi(c[:-1], c[1:]), abs=1e-12)
 
 
 @pytest.mark.parametrize("T, bins, lag", [(2000, 30, 1), (5000, 30, 4), (300, 40, 2), (50, 70, 1)])

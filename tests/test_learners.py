@@ -14,7 +14,7 @@ from infomotiv import learners
 from infomotiv.learners import Learner, UnknownNameError
 from infomotiv.learners.pgpe import PGPE
 from infomotiv.learners.random_search import RandomSampling, RandomSearch
-from infomotiv.testing_learners import learner_checks
+from infomotiv.testing import learner_checks
 
 # Parameters under which each registered learner runs the conformance suite.
 CONFORMANCE_PARAMS = {
@@ -30,15 +30,21 @@ CONFORMANCE_PARAMS = {
 }
 
 
+def _builtin_learners():
+    """The learners this distribution declares (installed plugins test themselves)."""
+    reg = learners.registry
+    return [n for n in reg.available() if reg.spec(n).distribution == "infomotiv"]
+
+
 def _conformance_cases():
-    for name in learners.available():
+    for name in _builtin_learners():
         for params in CONFORMANCE_PARAMS.get(name, [{}]):
             for check in learner_checks():
                 yield pytest.param(name, params, check, id=f"{name}-{params}-{check.__name__}")
 
 
 def test_every_learner_has_conformance_params():
-    missing = set(learners.available()) - set(CONFORMANCE_PARAMS)
+    missing = set(_builtin_learners()) - set(CONFORMANCE_PARAMS)
     assert not missing, f"add conformance parameters for {missing}"
 
 

@@ -17,9 +17,10 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
-from .estimators.base import Estimator
+from ..estimators.base import Estimator
+from ._common import raises as _raises
 
-__all__ = ["check_estimator", "estimator_checks", "CHECKS"]
+__all__ = ["check_estimator", "estimator_checks", "ESTIMATOR_CHECKS"]
 
 Factory = Callable[[], Estimator]
 
@@ -41,16 +42,6 @@ def _series(n: int = 600, seed: int = 1, d: int = 1) -> np.ndarray:
     for t in range(1, n):
         s[t] = 0.8 * s[t - 1] + rng.normal(size=d)
     return s[:, 0] if d == 1 else s
-
-
-def _raises(exc: type | tuple, fn: Callable, what: str) -> None:
-    try:
-        fn()
-    except exc as e:  # noqa: F841
-        return
-    except Exception as e:  # pragma: no cover - reported as a failure
-        raise AssertionError(f"{what}: raised {type(e).__name__}: {e}, not {exc}") from e
-    raise AssertionError(f"{what}: did not raise {exc}")
 
 
 def check_is_estimator(make: Factory) -> None:
@@ -175,7 +166,7 @@ def check_integer_input(make: Factory) -> None:
     assert math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-12), (a, b)
 
 
-CHECKS: tuple[Callable[[Factory], None], ...] = (
+ESTIMATOR_CHECKS: tuple[Callable[[Factory], None], ...] = (
     check_is_estimator,
     check_returns_finite_floats,
     check_deterministic,
@@ -191,10 +182,10 @@ CHECKS: tuple[Callable[[Factory], None], ...] = (
 
 def estimator_checks() -> Iterator[Callable[[Factory], None]]:
     """The conformance checks, for ``pytest.mark.parametrize``."""
-    yield from CHECKS
+    yield from ESTIMATOR_CHECKS
 
 
 def check_estimator(make: Factory) -> None:
     """Run every conformance check on estimators made by ``make()``."""
-    for check in CHECKS:
+    for check in ESTIMATOR_CHECKS:
         check(make)

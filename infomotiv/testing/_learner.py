@@ -1,6 +1,6 @@
 """Conformance checks every learner must pass (built-in or plugin).
 
-Like :mod:`infomotiv.testing` for estimators: small ``check_*`` functions,
+Like the estimator checks of :mod:`infomotiv.testing`: small ``check_*`` functions,
 each taking a factory (a zero-argument callable returning a fresh learner,
 always with the same parameters and seed) and raising ``AssertionError`` on
 failure. :func:`check_learner` runs them all; :func:`learner_checks` yields
@@ -18,7 +18,8 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
-from .learners.base import Learner
+from ..learners.base import Learner
+from ._common import raises as _raises
 
 __all__ = ["check_learner", "learner_checks", "LEARNER_CHECKS"]
 
@@ -37,16 +38,6 @@ def _run(opt: Learner, batches: int) -> list[np.ndarray]:
         asked.append(thetas.copy())
         opt.tell(_rewards(thetas))
     return asked
-
-
-def _raises(exc: type, fn: Callable[[], object], what: str) -> None:
-    try:
-        fn()
-    except exc:
-        return
-    except Exception as e:  # pragma: no cover - reported as a failure
-        raise AssertionError(f"{what}: raised {type(e).__name__}: {e}, not {exc}") from e
-    raise AssertionError(f"{what}: did not raise {exc.__name__}")
 
 
 def check_is_learner(make: Factory) -> None:
