@@ -10,7 +10,9 @@ Modelled on Gymnasium's ``register``/``make`` and xarray's backend plugins:
   their name, so a broken plugin only fails when it is asked for, and its error
   names it;
 * ``get`` of an unknown name raises :class:`UnknownNameError` listing the known
-  names (with a "did you mean" suggestion).
+  names (with a "did you mean" suggestion);
+* :meth:`Registry.describe` reports every name with its distribution, version
+  and load status (what ``infomotiv plugins`` prints).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from typing import Any, Generic, TypeVar
 
 T = TypeVar("T")
 
-__all__ = ["Registry", "UnknownNameError", "PluginLoadError", "Spec"]
+__all__ = ["Registry", "UnknownNameError", "PluginLoadError", "Spec", "PluginInfo"]
 
 
 class UnknownNameError(KeyError, ValueError):
@@ -35,7 +37,14 @@ class UnknownNameError(KeyError, ValueError):
 
 
 class PluginLoadError(ImportError):
-    """An entry point that could not be imported; the message names the plugin."""
+    """An entry point that could not be imported; the message names the plugin.
+
+    ``reason`` is the underlying failure alone (``"ModuleNotFoundError: ..."``).
+    """
+
+    def __init__(self, message: str, reason: str = "") -> None:
+        super().__init__(message)
+        self.reason = reason or message
 
 
 @dataclass(frozen=True)
@@ -49,6 +58,7 @@ class Spec:
     entry_point : ``"module:attr"`` for entry-point registrations, else None.
     distribution : the distribution that declared the entry point, if known.
     defaults : keyword defaults given at registration, overridable by ``get``.
+    version : the version of ``distribution``, if known.
     """
 
     name: str
@@ -56,6 +66,28 @@ class Spec:
     entry_point: str | None = None
     distribution: str | None = None
     defaults: tuple[tuple[str, Any], ...] = ()
+    version: str | None = None
+
+
+@dataclass(frozen=True)
+class PluginInfo:
+    """One registered name as :meth:`Registry.describe` reports it.
+
+    Attributes
+    ----------
+    kind : what the registry holds ("estimator", "learner", ...).
+    name : registered name.
+    distribution, version : the installed distribution that provides it (for a
+        run-time :meth:`Registry.register`, the one that owns the factory's
+        module), or None when unknown.
+    status : ``"ok"`` if it loads, else ``"failed: <reason>"``.
+    """
+
+    kind: str
+    name: str
+    distribution: str | None
+    version: str | None
+    status: str
 
 
 class Registry(Generic[T]):
@@ -85,6 +117,7 @@ class Registry(Generic[T]):
             found: dict[str, Spec] = {}
             for ep in metadata.entry_points(group=self.group):
                 dist = getattr(getattr(ep, "dist", None), "name", None)
+                version = getattr(getattr(ep, "dist", None), "version", None)
                 if ep.name in found:
                     prev = found[ep.name]
                     if prev.entry_point != ep.value:
@@ -96,7 +129,7 @@ class Registry(Generic[T]):
                             stacklevel=3,
                         )
                     continue
-                found[ep.name] = Spec(ep.name, None, ep.value, dist)
+                found[ep.name] = Spec(ep.name, None, ep.value, dist, version=version)
             self._entry_points = found
         return self._entry_points
 
@@ -183,15 +216,38 @@ class Registry(Generic[T]):
             for part in attr.strip().split("."):
                 obj = getattr(obj, part)
         except Exception as exc:  # any failure of a plugin is reported as its own
+            reason = f"{type(exc).__name__}: {exc}"
             raise PluginLoadError(
-                f"{self.kind} plugin {spec.name!r} = {target!r}{where} failed to load: "
-                f"{type(exc).__name__}: {exc}"
+                f"{self.kind} plugin {spec.name!r} = {target!r}{where} failed to load: {reason}",
+                reason,
             ) from exc
         if not callable(obj):
             raise PluginLoadError(
-                f"{self.kind} plugin {spec.name!r} = {target!r}{where} is not callable"
+                f"{self.kind} plugin {spec.name!r} = {target!r}{where} is not callable",
+                f"{target!r} is not callable",
             )
         return obj
+
+    def describe(self) -> list[PluginInfo]:
+        """Every registered name with its distribution, version and load status.
+
+        Loads each entry point (that is how a broken one is found); a failure
+        is reported in its ``status``, never raised, so one broken plugin does
+        not hide the others.
+        """
+        out = []
+        for name in self.available():
+            spec = self.spec(name)
+            try:
+                self.factory(name)
+                status = "ok"
+            except PluginLoadError as exc:
+                status = f"failed: {exc.reason}"
+            dist, version = spec.distribution, spec.version
+            if dist is None and spec.factory is not None:
+                dist, version = _owner(spec.factory)
+            out.append(PluginInfo(self.kind, name, dist, version, status))
+        return out
 
     def get(self, name: str | type | Any, /, **params: Any) -> T:
         """Make a new object from ``name`` with ``params``.
@@ -225,3 +281,15 @@ class Registry(Generic[T]):
 
     def __repr__(self) -> str:
         return f"Registry(kind={self.kind!r}, group={self.group!r})"
+
+
+def _owner(factory: Callable[..., Any]) -> tuple[str | None, str | None]:
+    """(distribution, version) of the installed distribution holding ``factory``'s module."""
+    top = (getattr(factory, "__module__", None) or "").partition(".")[0]
+    dists = metadata.packages_distributions().get(top) if top else None
+    if not dists:
+        return None, None
+    try:
+        return dists[0], metadata.version(dists[0])
+    except metadata.PackageNotFoundError:  # pragma: no cover - a half-installed dist
+        return dists[0], None

@@ -19,7 +19,7 @@ def _ruff():
 
 def test_ruff_check():
     res = subprocess.run(
-        [_ruff(), "check", "infomotiv", "tests", "benchmarks", "scripts"],
+        [_ruff(), "check", "infomotiv", "tests", "benchmarks", "scripts", "examples"],
         cwd=ROOT,
         capture_output=True,
         text=True,

@@ -1,6 +1,6 @@
 """Command-line interface: a thin click layer over the Python API, a module per
-command (``estimate``, ``run``, ``sweep``, ``plot``, ``render``) and one for the
-shared option parsing. The library never imports this package.
+command (``estimate``, ``run``, ``sweep``, ``plot``, ``render``, ``plugins``) and
+one for the shared option parsing. The library never imports this package.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ import click
 from ._options import parse_param
 from .estimate import EXAMPLE_TRACE, estimate_command, load_trace
 from .plot import plot_command
+from .plugins import plugins_command
 from .render import render_command
 from .run import run_command
 from .sweep import sweep_command
@@ -23,7 +24,14 @@ def main() -> None:
     """infomotiv: information-driven robot learning (Zahedi, Martius & Ay 2013)."""
 
 
-for _command in (estimate_command, run_command, sweep_command, plot_command, render_command):
+for _command in (
+    estimate_command,
+    run_command,
+    sweep_command,
+    plot_command,
+    render_command,
+    plugins_command,
+):
     main.add_command(_command)
 
 

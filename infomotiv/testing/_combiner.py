@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import pickle
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 
 import numpy as np
 
@@ -93,9 +93,9 @@ COMBINER_CHECKS: tuple[Callable[[Factory], None], ...] = (
 )
 
 
-def combiner_checks() -> Iterator[Callable[[Factory], None]]:
+def combiner_checks() -> tuple[Callable[[Factory], None], ...]:
     """The combiner conformance checks, for ``pytest.mark.parametrize``."""
-    yield from COMBINER_CHECKS
+    return COMBINER_CHECKS
 
 
 def check_combiner(make: Factory) -> None:

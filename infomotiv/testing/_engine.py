@@ -8,7 +8,7 @@ can ship them.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 
 from ..experiments.engines import Engine
 from ._common import check_params_round_trip
@@ -77,9 +77,9 @@ ENGINE_CHECKS: tuple[Callable[[Factory], None], ...] = (
 )
 
 
-def engine_checks() -> Iterator[Callable[[Factory], None]]:
+def engine_checks() -> tuple[Callable[[Factory], None], ...]:
     """The engine conformance checks, for ``pytest.mark.parametrize``."""
-    yield from ENGINE_CHECKS
+    return ENGINE_CHECKS
 
 
 def check_engine(make: Factory) -> None:

@@ -13,7 +13,7 @@ raising ``AssertionError`` on failure. :func:`check_estimator` runs them all;
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 
 import numpy as np
 
@@ -180,9 +180,9 @@ ESTIMATOR_CHECKS: tuple[Callable[[Factory], None], ...] = (
 )
 
 
-def estimator_checks() -> Iterator[Callable[[Factory], None]]:
+def estimator_checks() -> tuple[Callable[[Factory], None], ...]:
     """The conformance checks, for ``pytest.mark.parametrize``."""
-    yield from ESTIMATOR_CHECKS
+    return ESTIMATOR_CHECKS
 
 
 def check_estimator(make: Factory) -> None:

@@ -14,7 +14,7 @@ them for pytest parametrisation::
 from __future__ import annotations
 
 import pickle
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 
 import numpy as np
 
@@ -170,9 +170,9 @@ LEARNER_CHECKS: tuple[Callable[[Factory], None], ...] = (
 )
 
 
-def learner_checks() -> Iterator[Callable[[Factory], None]]:
+def learner_checks() -> tuple[Callable[[Factory], None], ...]:
     """The learner conformance checks, for ``pytest.mark.parametrize``."""
-    yield from LEARNER_CHECKS
+    return LEARNER_CHECKS
 
 
 def check_learner(make: Factory) -> None:

@@ -9,7 +9,7 @@ failure. Episodes are short when the factory makes them short (pass a small
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 
 import numpy as np
 
@@ -113,9 +113,9 @@ TASK_CHECKS: tuple[Callable[[Factory], None], ...] = (
 )
 
 
-def task_checks() -> Iterator[Callable[[Factory], None]]:
+def task_checks() -> tuple[Callable[[Factory], None], ...]:
     """The task conformance checks, for ``pytest.mark.parametrize``."""
-    yield from TASK_CHECKS
+    return TASK_CHECKS
 
 
 def check_task(make: Factory) -> None:
