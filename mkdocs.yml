@@ -1,0 +1,59 @@
+site_name: infomotiv
+site_description: Information-driven robot learning (Zahedi, Martius & Ay 2013)
+docs_dir: docs
+strict: true
+theme:
+  name: material
+  font: false          # no web fonts: the site builds and reads offline
+  features:
+    - navigation.sections
+    - content.code.copy
+nav:
+  - Home: index.md
+  - Installation: installation.md
+  - Quickstart: quickstart.md
+  - Concepts: concepts.md
+  - "Tutorial: the cart-pole finding": tutorial-cartpole.md
+  - Write a plugin: plugins.md
+  - Reference:
+      - CLI: cli.md
+      - API: api.md
+  - Components:
+      - Estimators: estimators.md
+      - k-NN and pairwise estimators: estimators-knn.md
+      - Learners and combiners: learners.md
+      - Cart-pole: cartpole.md
+      - Hexapod: hexapod.md
+      - Hexapod learning curves: hexapod_learning.md
+      - Hexapod rescue learning curves: hexapod_rescue_learning.md
+  - Benchmarks: benchmarks.md
+  - How the docs are tested: docs-tests.md
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.arithmatex:
+      generic: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+  - mkdocs-click
+extra_javascript:
+  - javascripts/mathjax.js
+  - https://unpkg.com/mathjax@3/es5/tex-mml-chtml.js
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            show_if_no_docstring: false
+            members_order: source
+            heading_level: 3
+            filters: ["!^_"]

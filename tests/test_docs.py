@@ -1,0 +1,201 @@
+"""The documentation cannot rot: the site builds in strict mode, and every
+fenced code block of the README and docs/*.md runs (see docs/docs-tests.md).
+
+Blocks run in a fresh temporary directory per page, in page order, with the
+placeholder files the docs name (``traces.npy`` ...) created there. Markers
+on the lines before a block (HTML comments, visible in the Markdown source):
+
+* ``<!-- skip-test: reason -->``: not run (installs packages, runs for minutes);
+  the README's ``<!-- main-command -->`` and ``<!-- test-command -->`` too;
+* ``<!-- doctest-replace: OLD => NEW -->``: run with OLD replaced by NEW (a
+  reduced scale); OLD must occur in the block.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE_README = ROOT / "examples" / "infomotiv-example-plugin" / "README.md"
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")), EXAMPLE_README]
+
+RUN = {"python": "python", "py": "python", "bash": "bash", "sh": "bash", "shell": "bash"}
+SHOW = {"text", "toml", "json", "yaml", "ini", "cfg", "csv", "output", "markdown", "html",
+        "latex", "diff"}  # fmt: skip
+SKIP_MARKERS = ("main-command", "test-command")
+
+_FENCE = re.compile(r"^(?P<indent>[ \t]*)(?P<fence>`{3,}|~{3,})[ \t]*(?P<lang>[^\s`{]*)")
+_COMMENT = re.compile(r"^\s*<!--\s*(?P<body>.*?)\s*-->\s*$")
+
+
+@dataclass
+class Block:
+    page: Path
+    line: int  # 1-based line of the opening fence
+    lang: str
+    code: str
+    skip: str | None
+    replace: list[tuple[str, str]]
+
+    @property
+    def id(self) -> str:
+        return f"{self.page.relative_to(ROOT)}:{self.line}"
+
+
+def collect(page: Path) -> list[Block]:
+    """The fenced blocks of ``page`` with the markers on the lines before each."""
+    lines = page.read_text(encoding="utf-8").splitlines()
+    blocks: list[Block] = []
+    i = 0
+    while i < len(lines):
+        m = _FENCE.match(lines[i])
+        if not m:
+            i += 1
+            continue
+        indent, fence, lang = m["indent"], m["fence"], m["lang"].lower()
+        body: list[str] = []
+        j = i + 1
+        while j < len(lines) and not (
+            lines[j].strip().startswith(fence) and lines[j].strip().strip(fence[0]) == ""
+        ):
+            body.append(lines[j][len(indent) :] if lines[j].startswith(indent) else lines[j])
+            j += 1
+        skip, replace = None, []
+        k = i - 1
+        while k >= 0 and (_COMMENT.match(lines[k]) or not lines[k].strip()):
+            c = _COMMENT.match(lines[k])
+            if c:
+                text = c["body"]
+                if text.startswith("skip-test:"):
+                    skip = text.partition(":")[2].strip() or "marked skip-test"
+                elif text in SKIP_MARKERS:
+                    skip = f"the README's {text}: CI runs it itself"
+                elif text.startswith("doctest-replace:"):
+                    old, sep, new = text.partition(":")[2].partition("=>")
+                    if not sep:
+                        raise ValueError(f"{page}:{k + 1}: doctest-replace needs OLD => NEW")
+                    replace.append((old.strip(), new.strip()))
+            k -= 1
+        blocks.append(Block(page, i + 1, lang, "\n".join(body) + "\n", skip, replace))
+        i = j + 1
+    return blocks
+
+
+ALL = [b for p in PAGES if p.exists() for b in collect(p)]
+
+
+def test_every_block_says_what_it_is():
+    bad = [f"{b.id} ({b.lang or 'no language'})" for b in ALL
+           if b.lang not in RUN and b.lang not in SHOW]  # fmt: skip
+    assert not bad, (
+        "tag these blocks with a language that runs (python, bash) or one that only "
+        f"shows ({', '.join(sorted(SHOW))}): " + "; ".join(bad)
+    )
+
+
+def test_the_collector_reads_markers(tmp_path):
+    page = tmp_path / "p.md"
+    page.write_text(
+        "<!-- skip-test: too slow -->\n```bash\nsleep 600\n```\n\n"
+        "<!-- doctest-replace: 1000 => 10 -->\n<!-- doctest-replace: a => b -->\n"
+        "```python\nprint(1000, 'a')\n```\n- item\n\n  ```text\n  shown\n  ```\n"
+    )
+    one, two, three = collect(page)
+    assert (one.skip, one.code) == ("too slow", "sleep 600\n")
+    assert two.skip is None and two.replace == [("a", "b"), ("1000", "10")]
+    assert (three.lang, three.code, three.line) == ("text", "shown\n", 13)
+
+
+@pytest.fixture(scope="session")
+def namespaces():
+    """One namespace per page: its python blocks build on each other, as in a notebook."""
+    made: dict[Path, dict] = {}
+    return lambda page: made.setdefault(page, {"__name__": "__docs__"})
+
+
+@pytest.fixture(scope="session")
+def page_dirs(tmp_path_factory):
+    """One working directory per page, with the placeholder files the docs use."""
+    made: dict[Path, Path] = {}
+
+    def get(page: Path) -> Path:
+        if page not in made:
+            d = tmp_path_factory.mktemp(page.stem)
+            rng = np.random.default_rng(0)
+            t = np.cumsum(rng.normal(size=(2000, 3)), axis=0) * 0.05
+            np.save(d / "traces.npy", t[:, :2])
+            np.savez(d / "traces.npz", sensors=t)
+            np.savetxt(d / "traces.csv", t[:, :2], delimiter=",", header="a,b", comments="")
+            src = resources.files("infomotiv") / "data" / "example_pole_angle.npy"
+            shutil.copyfile(str(src), d / "pole_angle.npy")
+            made[page] = d
+        return made[page]
+
+    return get
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    env["MPLBACKEND"] = "Agg"
+    return env
+
+
+@pytest.mark.parametrize(
+    "block", [b for b in ALL if b.lang in RUN], ids=lambda b: f"{b.id}-{b.lang}"
+)
+def test_code_block_runs(block, page_dirs, namespaces, monkeypatch):
+    if block.skip:
+        pytest.skip(block.skip)
+    if block.page == EXAMPLE_README and not _installed("infomotiv-example-plugin"):
+        pytest.skip("the example plugin is not installed")
+    code = block.code
+    for old, new in block.replace:
+        assert old in code, f"{block.id}: doctest-replace {old!r} does not occur in the block"
+        code = code.replace(old, new)
+    cwd = page_dirs(block.page)
+    if RUN[block.lang] == "python":
+        monkeypatch.chdir(cwd)
+        monkeypatch.setenv("MPLBACKEND", "Agg")
+        exec(compile(code, block.id, "exec"), namespaces(block.page))
+    else:
+        res = subprocess.run(["bash", "-euo", "pipefail", "-c", code], cwd=cwd, env=_env(),
+                             capture_output=True, text=True, timeout=300)  # fmt: skip
+        assert res.returncode == 0, f"{block.id} failed:\n{res.stdout}\n{res.stderr}"
+
+
+def _installed(dist: str) -> bool:
+    from importlib import metadata
+
+    try:
+        metadata.distribution(dist)
+    except metadata.PackageNotFoundError:
+        return False
+    return True
+
+
+def test_mkdocs_builds_in_strict_mode(tmp_path):
+    pytest.importorskip("mkdocs", reason="mkdocs is in the docs extra")
+    pytest.importorskip("mkdocstrings", reason="mkdocstrings is in the docs extra")
+    res = subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(tmp_path / "site")],
+        cwd=ROOT, env={**_env(), "NO_MKDOCS_2_WARNING": "1"}, capture_output=True, text=True,
+        timeout=300,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stdout + res.stderr
+    site = tmp_path / "site"
+    cli = (site / "cli" / "index.html").read_text()
+    for command in ("estimate", "run", "sweep", "plot", "render", "plugins"):
+        assert f"infomotiv {command}" in cli, f"the CLI reference lacks {command}"
+    api = (site / "api" / "index.html").read_text()
+    assert "check_estimator" in api and "predictive_information" in api
