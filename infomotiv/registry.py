@@ -236,6 +236,7 @@ class Registry(Generic[T]):
         not hide the others.
         """
         out = []
+        owners: dict[str, list[str]] | None = None  # module -> distributions, read once
         for name in self.available():
             spec = self.spec(name)
             try:
@@ -245,7 +246,9 @@ class Registry(Generic[T]):
                 status = f"failed: {exc.reason}"
             dist, version = spec.distribution, spec.version
             if dist is None and spec.factory is not None:
-                dist, version = _owner(spec.factory)
+                if owners is None:
+                    owners = metadata.packages_distributions()
+                dist, version = _owner(spec.factory, owners)
             out.append(PluginInfo(self.kind, name, dist, version, status))
         return out
 
@@ -283,10 +286,12 @@ class Registry(Generic[T]):
         return f"Registry(kind={self.kind!r}, group={self.group!r})"
 
 
-def _owner(factory: Callable[..., Any]) -> tuple[str | None, str | None]:
+def _owner(
+    factory: Callable[..., Any], owners: dict[str, list[str]]
+) -> tuple[str | None, str | None]:
     """(distribution, version) of the installed distribution holding ``factory``'s module."""
     top = (getattr(factory, "__module__", None) or "").partition(".")[0]
-    dists = metadata.packages_distributions().get(top) if top else None
+    dists = owners.get(top) if top else None
     if not dists:
         return None, None
     try:

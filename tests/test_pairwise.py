@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from infomotiv import estimators, testing
 from infomotiv.estimators.binned import BinnedEstimator
 from infomotiv.estimators.pairwise import PairwiseEstimator
+from infomotiv.testing import _estimator as estimator_suite
 
 
 def _stream(T: int, d: int, seed: int) -> np.ndarray:
@@ -40,8 +41,8 @@ def multi_column_data(monkeypatch):
     def series(n=600, seed=1, d=1):
         return _stream(n, 3, seed)
 
-    monkeypatch.setattr(testing, "_data", data)
-    monkeypatch.setattr(testing, "_series", series)
+    monkeypatch.setattr(estimator_suite, "_data", data)
+    monkeypatch.setattr(estimator_suite, "_series", series)
 
 
 @pytest.mark.parametrize(
