@@ -40,3 +40,17 @@ def test_bad_bounds_are_rejected():
         sst.continuous_streams(min_rows=5, max_rows=2)
     with pytest.raises(ValueError, match="alphabet"):
         sst.discrete_streams(alphabet=0)
+
+
+def test_hypothesis_is_needed_by_the_strategies_only():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.modules['hypothesis'] = None\n"  # as if it were not installed
+        "import infomotiv.testing as t; assert callable(t.check_task)\n"
+        "try:\n    import infomotiv.testing.strategies\nexcept ImportError as e:\n"
+        "    assert 'pip install' in str(e), e\nelse:\n    raise SystemExit('no ImportError')\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
