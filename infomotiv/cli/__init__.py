@@ -1,7 +1,7 @@
 """Command-line interface: a thin click layer over the Python API, a module per
 command (``estimate``, ``run``, ``sweep``, ``results``, ``plot``, ``render``,
-``reproduce``) and one for the
-shared option parsing. The library never imports this package.
+``reproduce``, ``plugins``) and one for the shared option parsing. The library
+never imports this package.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ import click
 from ._options import parse_param
 from .estimate import EXAMPLE_TRACE, estimate_command, load_trace
 from .plot import plot_command
+from .plugins import plugins_command
 from .render import render_command
 from .reproduce import reproduce_command
 from .results import results_command
@@ -28,7 +29,7 @@ def main() -> None:
 
 for _command in (
     estimate_command, run_command, sweep_command, results_command, plot_command, render_command,
-    reproduce_command,
+    reproduce_command, plugins_command,
 ):  # fmt: skip
     main.add_command(_command)
 
