@@ -62,7 +62,7 @@ def brute_ksg1(x: np.ndarray, y: np.ndarray, k: int, chunk: int = 400) -> float:
 
 def peers(d: int) -> dict:
     out = {}
-    est = estimators.get("ksg", k=K, base="e")
+    est = estimators.get("ksg", k=K, base="e", standardise=False)
     out["infomotiv ksg"] = lambda x, y: est.mutual_information(x, y)
     if d == 1:
         from sklearn.feature_selection import mutual_info_regression

@@ -109,7 +109,7 @@ def _jidt(jar: str | None):
 
 
 def peers(measure: str, jar: str | None) -> dict:
-    est = estimators.get("ksg", k=K, base="e")
+    est = estimators.get("ksg", k=K, base="e", standardise=False)
     out = {}
     if measure == "cmi":
         out["infomotiv ksg"] = est.conditional_mutual_information
@@ -201,13 +201,13 @@ def significance_rows(jar: str | None, n_obs: int = 1000, n_sur: int = 1000) -> 
     (src, tgt), _ = te_data(n_obs, seed=1)
     impls = {}
     for n_jobs in (1, 2):
-        est = estimators.get("ksg", k=K, base="e", n_jobs=n_jobs)
+        est = estimators.get("ksg", k=K, base="e", n_jobs=n_jobs, standardise=False)
         impls[f"infomotiv ksg, n_jobs={n_jobs}"] = lambda s, t, n, est=est: tuple(
             est.significance("te", s, t, n=n, seed=0)
         )[:2]
 
     for n_jobs in (1, 2):
-        est = estimators.get("ksg", k=K, base="e", n_jobs=n_jobs)
+        est = estimators.get("ksg", k=K, base="e", n_jobs=n_jobs, standardise=False)
         impls[f"infomotiv ksg, n_jobs={n_jobs}, Python loop"] = partial(_loop_test, est)
     try:
         import infomeasure as im

@@ -58,7 +58,9 @@ def check_samples(x: Any, name: str, *, min_samples: int = 2, finite: bool = Tru
     if finite and kind == "f":
         # A sum is a cheap screen: it is finite whenever every entry is, unless it
         # overflows, in which case the exact check decides.
-        if not math.isfinite(arr.sum()) and not np.isfinite(arr).all():
+        with np.errstate(over="ignore", invalid="ignore"):  # huge finite data overflow it
+            total = arr.sum()
+        if not math.isfinite(total) and not np.isfinite(arr).all():
             raise_not_finite((arr, name))
     if arr.dtype != np.float64 or not arr.flags.c_contiguous:
         arr = np.ascontiguousarray(arr, dtype=np.float64)

@@ -16,6 +16,7 @@ Modelled on Gymnasium's ``register``/``make`` and xarray's backend plugins:
 from __future__ import annotations
 
 import difflib
+import inspect
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -155,8 +156,10 @@ class Registry(Generic[T]):
         if name in eps:
             return eps[name]
         known = self.available()
-        close = difflib.get_close_matches(name, known, n=1)
-        hint = f" Did you mean {close[0]!r}?" if close else ""
+        # compared in lower case, so "KSG" suggests "ksg"
+        lowered = {k.lower(): k for k in known}
+        close = difflib.get_close_matches(name.lower(), list(lowered), n=1)
+        hint = f" Did you mean {lowered[close[0]]!r}?" if close else ""
         raise UnknownNameError(
             f"unknown {self.kind} {name!r}.{hint} Available: {', '.join(known) or '(none)'}"
         )
@@ -203,8 +206,11 @@ class Registry(Generic[T]):
         if isinstance(name, str):
             spec_defaults = dict(self.spec(name).defaults)
             spec_defaults.update(params)
-            return self.factory(name)(**spec_defaults)
+            factory = self.factory(name)
+            self._check_params(name, factory, spec_defaults)
+            return factory(**spec_defaults)
         if isinstance(name, type):
+            self._check_params(name.__name__, name, params)
             return name(**params)
         if self.base is not None and isinstance(name, self.base):
             if params:
@@ -214,6 +220,34 @@ class Registry(Generic[T]):
             return name
         raise TypeError(
             f"{self.kind} must be a registered name (str), a class or an instance, got {name!r}"
+        )
+
+    def _check_params(self, name: str, factory: Callable[..., Any], params: dict) -> None:
+        """Refuse keyword parameters the factory does not take, listing the valid ones.
+
+        Factories that take ``**kwargs`` (or whose signature cannot be read) are
+        left to check their own parameters.
+        """
+        try:
+            sig = inspect.signature(factory)
+        except (TypeError, ValueError):
+            return
+        valid = []
+        for p in sig.parameters.values():
+            if p.kind is p.VAR_KEYWORD:
+                return
+            if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY):
+                valid.append(p.name)
+        unknown = [k for k in params if k not in valid]
+        if not unknown:
+            return
+        bad = unknown[0]
+        close = difflib.get_close_matches(bad, valid, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        what = "parameter" if len(unknown) == 1 else "parameters"
+        raise TypeError(
+            f"{self.kind} {name!r} got unexpected {what} "
+            f"{', '.join(map(repr, unknown))}{hint}; valid are: {', '.join(valid) or '(none)'}"
         )
 
     def verbs(self) -> tuple[Callable[..., T], Callable[..., None], Callable[[], list[str]]]:

@@ -107,7 +107,7 @@ def test_mi_equals_brute_force(seed, n, dx, dy, k, algorithm, kind):
     Y = 0.7 * X[:, :1] + _sample(seed + 1, n, dy, kind)
     if kind == "atoms":
         Y = np.round(Y)
-    est = KSGEstimator(k=k, algorithm=algorithm, base="e")
+    est = KSGEstimator(standardise=False, k=k, algorithm=algorithm, base="e")
     got = _quiet(est.mutual_information, X, Y)
     assert got == pytest.approx(brute_ksg(X, Y, k, algorithm), abs=1e-10)
 
@@ -117,7 +117,7 @@ def test_mi_equals_brute_force_at_500_points():
     X = rng.normal(size=(500, 2))
     Y = X @ np.array([[1.0], [0.5]]) + rng.normal(size=(500, 1))
     for algorithm in (1, 2):
-        est = KSGEstimator(k=4, algorithm=algorithm, base="e")
+        est = KSGEstimator(standardise=False, k=4, algorithm=algorithm, base="e")
         assert est.mutual_information(X, Y) == pytest.approx(
             brute_ksg(X, Y, 4, algorithm), abs=1e-10
         )
@@ -135,7 +135,7 @@ def test_entropy_equals_brute_force(seed, n, d, k, kind):
     X = _sample(seed, n, d, kind)
     if np.all(X == X[0]):
         return
-    got = _quiet(KSGEstimator(k=k, base="e").entropy, X)
+    got = _quiet(KSGEstimator(standardise=False, k=k, base="e").entropy, X)
     assert got == pytest.approx(brute_kl(X, k), abs=1e-10)
 
 
@@ -143,7 +143,9 @@ def test_pi_is_brute_force_on_lagged_pairs():
     rng = np.random.default_rng(3)
     s = np.cumsum(rng.normal(size=(300, 2)), axis=0)
     for lag in (1, 4):
-        got = KSGEstimator(k=3, algorithm=2, base="e").predictive_information(s, lag=lag)
+        got = KSGEstimator(standardise=False, k=3, algorithm=2, base="e").predictive_information(
+            s, lag=lag
+        )
         assert got == pytest.approx(brute_ksg(s[:-lag], s[lag:], 3, 2), abs=1e-10)
 
 
@@ -154,7 +156,9 @@ def test_block_pi_is_ksg_of_hand_built_blocks(algorithm):
     n = 250 - 1 - 2 - 3 + 2
     P = np.hstack([s[0:n], s[1 : n + 1]])
     F = np.hstack([s[2 : n + 2], s[3 : n + 3], s[4 : n + 4]])
-    got = KSGEstimator(algorithm=algorithm, base="e").predictive_information(s, past=2, future=3)
+    got = KSGEstimator(standardise=False, algorithm=algorithm, base="e").predictive_information(
+        s, past=2, future=3
+    )
     assert got == pytest.approx(brute_ksg(P, F, 4, algorithm), abs=1e-10)
 
 
@@ -163,7 +167,7 @@ def test_local_values_are_the_per_point_terms():
     X = rng.normal(size=(200, 2))
     Y = X[:, :1] + rng.normal(size=(200, 1))
     for algorithm in (1, 2):
-        est = KSGEstimator(algorithm=algorithm, base="e")
+        est = KSGEstimator(standardise=False, algorithm=algorithm, base="e")
         loc = est.local_mutual_information(X, Y)
         np.testing.assert_allclose(loc, brute_ksg_terms(X, Y, 4, algorithm), atol=1e-10)
         assert loc.mean() == pytest.approx(est.mutual_information(X, Y), abs=1e-12)
@@ -171,7 +175,7 @@ def test_local_values_are_the_per_point_terms():
         lpi = est.local_predictive_information(s)
         assert lpi.shape == (199,)
         assert lpi.mean() == pytest.approx(est.predictive_information(s), abs=1e-12)
-    est = KSGEstimator(k=3)
+    est = KSGEstimator(standardise=False, k=3)
     lh = est.local_entropy(X)
     np.testing.assert_allclose(lh * math.log(2), brute_kl_terms(X, 3), atol=1e-10)
     assert lh.mean() == pytest.approx(est.entropy(X), abs=1e-12)
@@ -195,7 +199,9 @@ def test_mi_matches_gaussian_closed_form(seed, dx, dy):
     ld = lambda m: np.linalg.slogdet(m)[1]  # noqa: E731
     exact = 0.5 * (ld(cov[:dx, :dx]) + ld(cov[dx:, dx:]) - ld(cov))
     for algorithm in (1, 2):
-        got = KSGEstimator(k=4, algorithm=algorithm, base="e").mutual_information(X, Y)
+        got = KSGEstimator(
+            standardise=False, k=4, algorithm=algorithm, base="e"
+        ).mutual_information(X, Y)
         # KSG's bias at this N is a few hundredths of a nat, growing with I and
         # the dimension (Kraskov et al. 2004, Figs. 4-5); sampling sd ~ 0.01.
         # Over 250 random covariances the worst error was 0.76 of this bound.
@@ -209,7 +215,7 @@ def test_bivariate_correlation(rho):
     x = rng.normal(size=3000)
     y = rho * x + math.sqrt(1 - rho * rho) * rng.normal(size=3000)
     exact_bits = -0.5 * math.log2(1 - rho * rho)
-    got = estimators.get("ksg").mutual_information(x, y)
+    got = estimators.get("ksg", standardise=False).mutual_information(x, y)
     assert abs(got - exact_bits) < 0.05 + 0.03 * exact_bits
 
 
@@ -219,7 +225,7 @@ def test_entropy_matches_gaussian_closed_form(seed, d):
     X, _, cov = _gaussian(seed, d, 1, 4000)
     cov = cov[:d, :d]
     exact = 0.5 * (d * math.log(2 * math.pi * math.e) + np.linalg.slogdet(cov)[1])
-    got = KSGEstimator(k=4, base="e").entropy(X)
+    got = KSGEstimator(standardise=False, k=4, base="e").entropy(X)
     # KL's bias grows with d and with the anisotropy of the covariance (the
     # max-norm balls are axis-aligned); worst of 250 random cases: 0.68 of this
     assert abs(got - exact) < 0.06 * d, (got, exact)
@@ -228,7 +234,7 @@ def test_entropy_matches_gaussian_closed_form(seed, d):
 def test_entropy_of_uniform():
     x = np.random.default_rng(2).uniform(0, 4, size=(5000, 2))
     # H = log(4^2) = 4 bits; boundary effects bias KL slightly up
-    assert abs(KSGEstimator().entropy(x) - 4.0) < 0.1
+    assert abs(KSGEstimator(standardise=False).entropy(x) - 4.0) < 0.1
 
 
 # -- threads, noise and duplicates ---------------------------------------------------
@@ -238,9 +244,9 @@ def test_result_independent_of_thread_count(dx):
     X = rng.normal(size=(3000, dx))
     Y = X[:, :1] + rng.normal(size=(3000, 2))
     for algorithm in (1, 2):
-        one = KSGEstimator(algorithm=algorithm, n_jobs=1)
-        two = KSGEstimator(algorithm=algorithm, n_jobs=2)
-        every = KSGEstimator(algorithm=algorithm, n_jobs=-1)
+        one = KSGEstimator(standardise=False, algorithm=algorithm, n_jobs=1)
+        two = KSGEstimator(standardise=False, algorithm=algorithm, n_jobs=2)
+        every = KSGEstimator(standardise=False, algorithm=algorithm, n_jobs=-1)
         assert one.mutual_information(X, Y) == two.mutual_information(X, Y)
         assert one.mutual_information(X, Y) == every.mutual_information(X, Y)
         assert one.entropy(X) == two.entropy(X)
@@ -249,7 +255,7 @@ def test_result_independent_of_thread_count(dx):
 def test_duplicates_warn_and_stay_finite():
     x = np.repeat(np.arange(10.0), 8)
     y = np.repeat(np.arange(10.0) % 3, 8)
-    est = KSGEstimator(base="e")
+    est = KSGEstimator(standardise=False, base="e")
     with pytest.warns(UserWarning, match="exact duplicates"):
         mi = est.mutual_information(x, y)
     assert mi == pytest.approx(brute_ksg(x, y, 4, 1), abs=1e-10)
@@ -267,7 +273,7 @@ def test_duplicates_warn_and_stay_finite():
 def test_atoms_give_plug_in_information():
     # discrete X = Y with 4 equiprobable values: I = log 4 nats
     x = np.tile(np.arange(4.0), 500)
-    got = _quiet(KSGEstimator(base="e").mutual_information, x, x)
+    got = _quiet(KSGEstimator(standardise=False, base="e").mutual_information, x, x)
     assert got == pytest.approx(math.log(4), abs=0.01)
 
 
@@ -275,26 +281,28 @@ def test_no_warning_on_continuous_data():
     x = np.random.default_rng(0).normal(size=(200, 2))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        KSGEstimator().mutual_information(x[:, 0], x[:, 1])
-        KSGEstimator().entropy(x)
+        KSGEstimator(standardise=False).mutual_information(x[:, 0], x[:, 1])
+        KSGEstimator(standardise=False).entropy(x)
 
 
 def test_noise_is_seeded_and_removes_ties():
     x = np.repeat(np.arange(20.0), 10)
     y = x % 7
-    a = KSGEstimator(noise=1e-6, seed=1)
+    a = KSGEstimator(standardise=False, noise=1e-6, seed=1)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # jittered: no duplicates left
         v1 = a.mutual_information(x, y)
         h = a.entropy(x)
     assert math.isfinite(h)
-    assert v1 == KSGEstimator(noise=1e-6, seed=1).mutual_information(x, y)
-    assert v1 != KSGEstimator(noise=1e-6, seed=2).mutual_information(x, y)
+    assert v1 == KSGEstimator(standardise=False, noise=1e-6, seed=1).mutual_information(x, y)
+    assert v1 != KSGEstimator(standardise=False, noise=1e-6, seed=2).mutual_information(x, y)
     # tiny jitter on continuous data changes almost nothing
     rng = np.random.default_rng(4)
     u, w = rng.normal(size=(2, 500))
-    plain = KSGEstimator().mutual_information(u, u + w)
-    assert KSGEstimator(noise=1e-10).mutual_information(u, u + w) == pytest.approx(plain, abs=1e-6)
+    plain = KSGEstimator(standardise=False).mutual_information(u, u + w)
+    assert KSGEstimator(standardise=False, noise=1e-10).mutual_information(
+        u, u + w
+    ) == pytest.approx(plain, abs=1e-6)
 
 
 def test_sample_order_does_not_matter():
@@ -302,7 +310,7 @@ def test_sample_order_does_not_matter():
     X = rng.normal(size=(400, 2))
     Y = X[:, ::-1] + rng.normal(size=(400, 2))
     perm = rng.permutation(400)
-    est = KSGEstimator(base="e")
+    est = KSGEstimator(standardise=False, base="e")
     assert est.mutual_information(X[perm], Y[perm]) == pytest.approx(
         est.mutual_information(X, Y), abs=1e-12
     )
@@ -319,6 +327,7 @@ def test_registered_and_params():
         "noise": 0.0,
         "seed": 0,
         "n_jobs": 1,
+        "standardise": True,
     }
 
 
@@ -342,7 +351,7 @@ def test_bad_params(params, exc, word):
 
 
 def test_too_few_samples_for_k():
-    est = KSGEstimator(k=4)
+    est = KSGEstimator(standardise=False, k=4)
     with pytest.raises(ValueError, match="k=4 needs at least 5 samples"):
         est.mutual_information(np.arange(4.0), np.arange(4.0))
     with pytest.raises(ValueError, match="k=4"):
@@ -354,16 +363,20 @@ def test_smallest_sample_for_k(k):
     rng = np.random.default_rng(k)
     X, Y = rng.normal(size=(2, k + 1, 2))
     for algorithm in (1, 2):
-        got = KSGEstimator(k=k, algorithm=algorithm, base="e").mutual_information(X, Y)
+        got = KSGEstimator(
+            standardise=False, k=k, algorithm=algorithm, base="e"
+        ).mutual_information(X, Y)
         assert got == pytest.approx(brute_ksg(X, Y, k, algorithm), abs=1e-10)
-    assert KSGEstimator(k=k, base="e").entropy(X) == pytest.approx(brute_kl(X, k), abs=1e-10)
+    assert KSGEstimator(standardise=False, k=k, base="e").entropy(X) == pytest.approx(
+        brute_kl(X, k), abs=1e-10
+    )
 
 
 def test_many_duplicates_stay_fast():
     # exact copies are skipped as a block: a search over all of them would be
     # O(N^2), minutes at this N
     x = np.random.default_rng(0).integers(0, 2, size=(100_000, 2)).astype(float)
-    est = KSGEstimator(base="e")
+    est = KSGEstimator(standardise=False, base="e")
     t = time.perf_counter()
     h = _quiet(est.entropy, x)
     mi = _quiet(est.mutual_information, x[:, 0], x[:, 1])

@@ -64,7 +64,7 @@ def _xyz(seed: int, n: int, dx: int, dy: int, dz: int, kind: str):
 )
 def test_cmi_equals_brute_force(seed, n, dx, dy, dz, k, kind):
     X, Y, Z = _xyz(seed, n, dx, dy, dz, kind)
-    est = KSGEstimator(k=k, base="e")
+    est = KSGEstimator(standardise=False, k=k, base="e")
     ref = brute_cmi_terms(X, Y, Z, k)
     assert _quiet(est.conditional_mutual_information, X, Y, Z) == pytest.approx(
         ref.mean(), abs=1e-10
@@ -78,7 +78,7 @@ def test_cmi_equals_brute_force_at_500_points(dims):
     X, Y, Z = _xyz(11, 500, *dims, "continuous")
     ref = brute_cmi_terms(X, Y, Z, 4)
     for n_jobs in (1, 2):
-        est = KSGEstimator(k=4, base="e", n_jobs=n_jobs)
+        est = KSGEstimator(standardise=False, k=4, base="e", n_jobs=n_jobs)
         assert est.conditional_mutual_information(X, Y, Z) == pytest.approx(ref.mean(), abs=1e-10)
 
 
@@ -86,7 +86,7 @@ def test_cmi_equals_brute_force_at_500_points(dims):
 @given(seed=st.integers(0, 2**32 - 4), n=st.integers(10, 300), k=st.integers(1, 5))
 def test_cmi_is_symmetric_and_ignores_sample_order(seed, n, k):
     X, Y, Z = _xyz(seed, n, 2, 1, 1, "continuous")
-    est = KSGEstimator(k=k, base="e")
+    est = KSGEstimator(standardise=False, k=k, base="e")
     ref = est.conditional_mutual_information(X, Y, Z)
     assert est.conditional_mutual_information(Y, X, Z) == pytest.approx(ref, abs=1e-12)
     p = np.random.default_rng(seed).permutation(n)
@@ -95,7 +95,7 @@ def test_cmi_is_symmetric_and_ignores_sample_order(seed, n, k):
 
 def test_local_values_average_to_the_estimates():
     X, Y, Z = _xyz(3, 400, 2, 1, 1, "continuous")
-    est = KSGEstimator(k=3)
+    est = KSGEstimator(standardise=False, k=3)
     loc = est.local_conditional_mutual_information(X, Y, Z)
     assert loc.shape == (400,)
     assert loc.mean() == pytest.approx(est.conditional_mutual_information(X, Y, Z), abs=1e-12)
@@ -107,8 +107,8 @@ def test_local_values_average_to_the_estimates():
 
 def test_algorithm_2_uses_the_frenzel_pompe_form():
     X, Y, Z = _xyz(5, 300, 1, 2, 1, "continuous")
-    one = KSGEstimator(algorithm=1).conditional_mutual_information(X, Y, Z)
-    two = KSGEstimator(algorithm=2).conditional_mutual_information(X, Y, Z)
+    one = KSGEstimator(standardise=False, algorithm=1).conditional_mutual_information(X, Y, Z)
+    two = KSGEstimator(standardise=False, algorithm=2).conditional_mutual_information(X, Y, Z)
     assert two == one
 
 
@@ -123,7 +123,9 @@ def test_te_is_cmi_of_hand_built_embedding(k, l, lag):
     fut = tgt[ts + 1]
     past = np.column_stack([tgt[ts - k + 1 + j] for j in range(k)])
     source = np.hstack([src[ts + 2 - lag - l + j] for j in range(l)])
-    got = KSGEstimator(k=3, base="e").transfer_entropy(src, tgt, k=k, l=l, lag=lag)
+    got = KSGEstimator(standardise=False, k=3, base="e").transfer_entropy(
+        src, tgt, k=k, l=l, lag=lag
+    )
     assert got == pytest.approx(brute_cmi_terms(fut, source, past, 3).mean(), abs=1e-10)
 
 
@@ -133,7 +135,7 @@ def test_noise_jitters_each_series_once():
     rng = np.random.default_rng(12)
     src = np.round(rng.normal(size=300) * 2)
     tgt = np.round(np.r_[0.0, src[:-1]] + rng.normal(size=300))
-    est = KSGEstimator(k=3, noise=1e-3, seed=4, base="e")
+    est = KSGEstimator(standardise=False, k=3, noise=1e-3, seed=4, base="e")
     js, jt = est._jitter(src[:, None], 1), est._jitter(tgt[:, None], 0)
     ref = brute_cmi_terms(jt[1:], js[:-1], jt[:-1], 3).mean()
     assert est.transfer_entropy(src, tgt) == pytest.approx(ref, abs=1e-10)
@@ -173,7 +175,9 @@ def test_cmi_matches_gaussian_closed_form(seed, dx, dy, dz):
     W = rng.multivariate_normal(np.zeros(D), cov, size=4000, method="cholesky")
     ix, iy, iz = list(range(dx)), list(range(dx, dx + dy)), list(range(dx + dy, D))
     exact = gaussian_cmi(cov, ix, iy, iz)
-    got = KSGEstimator(k=4, base="e").conditional_mutual_information(W[:, ix], W[:, iy], W[:, iz])
+    got = KSGEstimator(standardise=False, k=4, base="e").conditional_mutual_information(
+        W[:, ix], W[:, iy], W[:, iz]
+    )
     # Bias of Frenzel-Pompe at N = 4000, k = 4 grows with the dimension and the
     # information; sampling sd ~ 0.01-0.02 nats. A 120-case sweep of this
     # distribution had max |error| 0.043 nats and max |error| - 0.1 I < 0.025.
@@ -183,7 +187,7 @@ def test_cmi_matches_gaussian_closed_form(seed, dx, dy, dz):
 @pytest.mark.parametrize("a, b, c", [(0.5, 0.6, 0.4), (0.3, 0.8, 0.8), (-0.4, 0.2, 0.6)])
 def test_te_of_coupled_ar_processes(a, b, c):
     src, tgt = coupled_ar(20000, a, b, c, seed=int(10 * (a + b + c)) % 97)
-    est = KSGEstimator(k=4, base="e")
+    est = KSGEstimator(standardise=False, k=4, base="e")
     exact = ar_transfer_entropy(a, b, c)
     assert exact > 0.05
     assert est.transfer_entropy(src, tgt) == pytest.approx(exact, abs=TOL_TE)
@@ -193,7 +197,7 @@ def test_te_of_coupled_ar_processes(a, b, c):
 
 # -- significance ----------------------------------------------------------------------
 def test_significance_detects_dependence_and_not_independence():
-    est = KSGEstimator(k=4)
+    est = KSGEstimator(standardise=False, k=4)
     X, Y, Z = _xyz(8, 600, 1, 1, 1, "continuous")
     dep = est.significance("cmi", X, Y, Z, n=99, seed=1)
     assert dep.p_value == pytest.approx(1 / 100)
@@ -214,7 +218,7 @@ def test_significance_detects_dependence_and_not_independence():
 
 def test_null_is_cmi_of_the_same_surrogates():
     X, Y, Z = _xyz(9, 200, 1, 2, 1, "continuous")
-    est = KSGEstimator(k=3, base="e")
+    est = KSGEstimator(standardise=False, k=3, base="e")
     res = est.significance("cmi", X, Y, Z, n=15, seed=7)
     perms = _surrogate_orders(200, 15, "permutation", None, 7)
     brute = [brute_cmi_terms(X, Y[p], Z, 3).mean() for p in perms]
@@ -230,7 +234,7 @@ def test_null_is_cmi_of_the_same_surrogates():
 def test_mi_and_pi_nulls_are_ksg_of_the_same_surrogates(algorithm):
     X = _sample(3, 150, 2, "ties")
     Y = X[:, :1] + _sample(4, 150, 1, "ties")
-    est = KSGEstimator(k=3, algorithm=algorithm, base="e")
+    est = KSGEstimator(standardise=False, k=3, algorithm=algorithm, base="e")
     res = _quiet(est.significance, "mi", X, Y, n=8, seed=3)
     perms = _surrogate_orders(150, 8, "permutation", None, 3)
     brute = [brute_ksg(X, Y[p], 3, algorithm) for p in perms]
@@ -248,7 +252,7 @@ def test_null_does_not_depend_on_thread_count():
     nulls = []
     try:
         for n_jobs in (1, 2, -1):
-            est = KSGEstimator(k=4, n_jobs=n_jobs, noise=1e-4)
+            est = KSGEstimator(standardise=False, k=4, n_jobs=n_jobs, noise=1e-4)
             nulls.append(est.significance("te", src, tgt, n=20, seed=5).null)
             nulls.append(est.significance("pi", tgt, n=20, seed=5).null)
     finally:
@@ -279,7 +283,7 @@ def test_null_does_not_depend_on_thread_count():
     ],
 )
 def test_bad_input(call, exc, match):
-    est = KSGEstimator(k=4)
+    est = KSGEstimator(standardise=False, k=4)
     s = np.random.default_rng(9).normal(size=100)
     with pytest.raises(exc, match=match):
         call(est, s)

@@ -14,6 +14,8 @@ from infomotiv import estimators, testing
 from infomotiv.estimators.binned import BinnedEstimator
 from infomotiv.estimators.pairwise import PairwiseEstimator
 
+from .reference import bin_columns, plugin_entropy
+
 
 def _stream(T: int, d: int, seed: int) -> np.ndarray:
     """A coupled AR(1) stream of d sensors: clear one-step dependence."""
@@ -123,12 +125,32 @@ def test_fast_path_makes_no_python_call_per_pair(monkeypatch):
     est.mutual_information(S, S)
 
 
-def test_per_column_bins_take_the_generic_loop():
+def test_per_sensor_bins_and_ranges_take_the_generic_loop():
     S = _stream(300, 4, 1)
-    est = PairwiseEstimator(pairs="all", bins=[3, 5], base="e")
-    ref = BinnedEstimator(bins=[3, 5], base="e")
-    want = sum(ref.predictive_information(S[:, list(p)]) for p in est._draw(4, "s"))
-    assert est.predictive_information(S) == pytest.approx(want, abs=1e-12)
+    bins, rng = [3, 5, 4, 2], [(-3.0, 3.0), (-2.0, 4.0), (-1.0, 1.0), (0.0, 5.0)]
+    est = PairwiseEstimator(pairs="all", bins=bins, range=rng, base="e")
+    got = est.predictive_information(S)
+    want = 0.0
+    for k, l in est.pairs_:  # pair (k, l) uses sensor k's and sensor l's bins and range
+        ref = BinnedEstimator(bins=[bins[k], bins[l]], range=[rng[k], rng[l]], base="e")
+        want += ref.predictive_information(S[:, [k, l]])
+    assert got == pytest.approx(want, abs=1e-12)
+    # entropy from the plain-numpy reference, bin by bin
+    h = 0.0
+    for k, l in est.pairs_:
+        ck = bin_columns(S[:, k], bins[k], *rng[k])
+        cl = bin_columns(S[:, l], bins[l], *rng[l])
+        h += plugin_entropy(np.hstack([ck, cl]))
+    assert est.entropy(S) == pytest.approx(h, abs=1e-12)
+
+
+def test_per_sensor_spec_of_the_wrong_length_says_what_is_expected():
+    est = PairwiseEstimator(pairs="all", bins=[3, 5])
+    with pytest.raises(ValueError, match=r"bins has 2 entries but s has 4 sensors.*one per sensor"):
+        est.predictive_information(_stream(100, 4, 1))
+    est = PairwiseEstimator(pairs="all", range=[(-1, 1), (-2, 2), (0, 1)])
+    with pytest.raises(ValueError, match=r"range has 3 entries but x has 4 sensors"):
+        est.entropy(_stream(100, 4, 1))
 
 
 def test_ksg_inner_is_sum_of_pair_values():

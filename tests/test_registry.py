@@ -165,3 +165,51 @@ def test_a_third_party_distribution_plugs_in_through_entry_points(tmp_path, monk
         for reg in (estimators.registry, learners.registry, tasks.registry):
             reg.refresh()
     assert "coarse" not in estimators.available()
+
+
+@pytest.mark.parametrize(
+    "module, name, params, bad, valid",
+    [
+        ("learners", "pgpe", {"sigma": 1.0}, "'sigma'", "sigma_init"),
+        ("tasks", "cartpole-swingup", {"controler": "B"}, "'controler'", "controller"),
+        ("combiners", "linear", {"gama": 0.1}, "'gama'", "gamma"),
+        ("estimators", "binned", {"bin": 3}, "'bin'", "bins"),
+        ("estimators", "ksg", {"standardize": True}, "'standardize'", "standardise"),
+        # pairwise takes **params and passes them on: the inner estimator refuses them
+        ("estimators", "pairwise", {"bin": 3}, "'bin'", "bins"),
+    ],
+)
+def test_unknown_keyword_lists_the_valid_ones(module, name, params, bad, valid):
+    import importlib
+    import inspect
+
+    mod = importlib.import_module(f"infomotiv.{module}")
+    with pytest.raises(TypeError) as info:
+        mod.get(name, **params)
+    msg = str(info.value)
+    assert "\n" not in msg and bad in msg and f"did you mean {valid!r}" in msg
+    # every listed name is a real parameter of the factory, and all of them are listed
+    factory = mod.registry.factory(name if name != "pairwise" else "binned")
+    real = [p for p in inspect.signature(factory).parameters if p not in ("self",)]
+    listed = msg.split("valid are: ")[1].split(", ")
+    assert listed == [p for p in real if p != "kwargs" and p != "params"]
+
+
+def test_unknown_keyword_of_a_class_and_of_kwargs_factories():
+    reg = Registry("thing", "test.nothing")
+    reg.register("t", Thing)
+    with pytest.raises(TypeError, match=r"thing 't' got unexpected parameter 'sise'.*size"):
+        reg.get("t", sise=2)
+    with pytest.raises(TypeError, match=r"thing 'Thing' got unexpected parameter"):
+        reg.get(Thing, colour=1)
+
+    def free(**kw):
+        return kw
+
+    reg.register("free", free)
+    assert reg.get("free", anything=1) == {"anything": 1}  # **kwargs: left to the factory
+
+
+def test_did_you_mean_ignores_case():
+    with pytest.raises(UnknownNameError, match="Did you mean 'ksg'"):
+        estimators.get("KSG")

@@ -12,10 +12,11 @@ group ``infomotiv.estimators``; :func:`register` adds one at run time.
 from __future__ import annotations
 
 from ..registry import PluginLoadError, Registry, UnknownNameError
-from .base import Estimator
+from .base import Estimator, UndersamplingWarning
 
 __all__ = [
     "Estimator",
+    "UndersamplingWarning",
     "get",
     "register",
     "available",

@@ -43,7 +43,17 @@ from .._validation import (
 )
 from . import _embedding as emb
 
-__all__ = ["Estimator", "SignificanceResult"]
+__all__ = ["Estimator", "SignificanceResult", "UndersamplingWarning"]
+
+
+class UndersamplingWarning(UserWarning):
+    """A binned estimate whose joint table has more possible cells than samples.
+
+    The plug-in estimate is then biased (MI, PI and TE upwards) and surrogate
+    tests lose their power; fewer bins or more samples help. Silence it with
+    ``warnings.simplefilter("ignore", UndersamplingWarning)``.
+    """
+
 
 _MEASURE_ALIASES = {
     "mi": "mutual_information",

@@ -15,6 +15,7 @@ I(S_{t+1};S_t) <= H(S_t) <= log|S| (``normalise=True``).
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -24,7 +25,7 @@ from .._validation import check_base, check_choice, check_int, check_real, raise
 from . import _binned_kernels as K
 from . import _correction_kernels as CK
 from . import _embedding as emb
-from .base import Estimator
+from .base import Estimator, UndersamplingWarning
 
 _CORRECTION_CODES = {name: code for code, name in enumerate(CK.CORRECTIONS)}
 # exp() of more than this overflows a float (James–Stein needs |X| itself)
@@ -51,6 +52,65 @@ def _check_pair(pair: Any, name: str) -> tuple[float, float]:
     if not lo < hi:
         raise ValueError(f"{name} must have lo < hi, got lo={lo}, hi={hi}")
     return lo, hi
+
+
+def _check_circular(circular: Any) -> tuple[bool, ...] | bool:
+    def one(v: Any, name: str) -> bool:
+        if not isinstance(v, (bool, np.bool_)):
+            raise TypeError(f"{name} must be True or False, got {v!r}")
+        return bool(v)
+
+    if isinstance(circular, (list, tuple, np.ndarray)):
+        if len(circular) == 0:
+            raise ValueError("circular must be True, False or a non-empty sequence of them")
+        return tuple(one(v, f"circular[{i}]") for i, v in enumerate(circular))
+    return one(circular, "circular")
+
+
+#: integers beyond this lose their last digits as float64
+_EXACT_INT = 2**53
+
+
+def exact_integers(x: Any, name: str, fixed_range: bool) -> Any:
+    """Integer input whose values float64 cannot hold, shifted to be exact.
+
+    Binning with data-adaptive edges depends only on v - min, so each column
+    is shifted by its minimum in integer arithmetic (uint64, which holds every
+    difference of two int64 or uint64 values) before the float conversion; the
+    bins are then exact whenever max - min < 2**53. Other input is returned
+    unchanged (and is converted by the usual validation).
+    """
+    if type(x) is not np.ndarray or x.dtype.kind not in "iu" or x.ndim not in (1, 2) or not x.size:
+        return x
+    if x.max() <= _EXACT_INT and x.min() >= -_EXACT_INT:
+        return x
+    if fixed_range:
+        raise ValueError(
+            f"{name} holds integers beyond 2**53, which float64 cannot bin exactly against "
+            "a fixed range; subtract an offset first or leave range=None"
+        )
+    low = x.min(axis=0)
+    return (x.astype(np.uint64) - low.astype(np.uint64)).astype(np.float64)
+
+
+def _format_cells(cells: int) -> str:
+    if cells < 10**15:
+        return f"{cells:,}"
+    e = math.log10(cells)  # exact ints of any size; float() would overflow
+    return f"{10 ** (e - math.floor(e)):.2f}e+{math.floor(e)}"
+
+
+def warn_undersampled(who: str, measure: str, n: int, cells: int, stacklevel: int) -> None:
+    """One :class:`UndersamplingWarning` line when a joint table has more
+    possible cells than samples."""
+    if cells > n:
+        warnings.warn(
+            f"{who} {measure}: {n} samples for {_format_cells(cells)} possible joint cells; "
+            "the plug-in estimate is biased (upwards for MI, PI and TE) and surrogate tests "
+            "lose power: use fewer bins or more samples",
+            UndersamplingWarning,
+            stacklevel=stacklevel + 1,
+        )
 
 
 def _check_range(rng: Any) -> tuple | None:
@@ -93,12 +153,25 @@ class BinnedEstimator(Estimator):
         "chao-shen" or "james-stein" (shrinkage towards uniform over all
         prod(bins) cells); formulas in :mod:`._correction_kernels`. Local values
         are always the plug-in ones (their mean is the plug-in estimate).
+    circular : bool or sequence of bool, default False
+        Treat a column as an angle whose ``range`` (lo, hi) is one period
+        P = hi - lo (needs an explicit ``range``): bin k covers
+        [lo + (k - 1/2) P / bins, lo + (k + 1/2) P / bins) modulo P, so the wrap
+        point lo == hi lies in the middle of bin 0, whose two halves are one
+        symbol. One bool for every column or one per column.
 
     Notes
     -----
     Bin index of v in a column: ``k = floor((v - lo) * (bins / (hi - lo)))``,
-    clipped to [0, bins - 1]. Block PI and transfer entropy bin the whole series
-    once (data-adaptive edges from all its samples) and embed the codes.
+    clipped to [0, bins - 1]; in a circular column
+    ``k = floor(mod(v - lo + P / (2 bins), P) * (bins / P))``. A range wider than
+    the largest float (hi - lo overflows) is binned as if computed exactly
+    (data and edges are halved first, which changes no bin). Integer input
+    beyond 2**53 with data-adaptive edges is binned exactly (see
+    :func:`exact_integers`). When the joint table of a measure has more possible
+    cells than there are samples an :class:`UndersamplingWarning` says so.
+    Block PI and transfer entropy bin the whole series once (data-adaptive
+    edges from all its samples) and embed the codes.
     Joint entropies use mixed-radix joint bin codes;
     alphabets up to 4n + 4096 are counted densely in O(n), larger ones by
     sorting, so ``bins**d`` is never allocated. For ``mutual_information`` a
@@ -117,15 +190,26 @@ class BinnedEstimator(Estimator):
         base: float | str = 2,
         normalise: bool = False,
         correction: str = "none",
+        circular: bool | Sequence[bool] = False,
     ) -> None:
         self.bins = bins
         self.range = range
         self.base = base
         self.normalise = normalise
         self.correction = correction
+        self.circular = circular
         check_choice(correction, "correction", CK.CORRECTIONS)
         self._bins = _check_bins(bins)
         self._range = _check_range(range)
+        self._circular = _check_circular(circular)
+        if self._circular is not False and any(np.atleast_1d(self._circular)):
+            if self._range is None:
+                raise ValueError(
+                    "circular columns need range=(lo, hi): its width hi - lo is the period"
+                )
+            pairs = self._range if isinstance(self._range[0], tuple) else (self._range,)
+            if any(math.isinf(hi - lo) for lo, hi in pairs):
+                raise ValueError("a circular column's range width hi - lo overflows a float")
         check_base(base)
         if not isinstance(normalise, (bool, np.bool_)):
             raise TypeError(f"normalise must be True or False, got {normalise!r}")
@@ -140,32 +224,13 @@ class BinnedEstimator(Estimator):
         hit = self._spec_cache.get(key)
         if hit is not None:
             return hit
-        bins = self._bins
-        if isinstance(bins, tuple):
-            if len(bins) == total:
-                b = bins[offset : offset + d]
-            elif d % len(bins) == 0:  # one spec per column, repeated over blocks
-                b = bins * (d // len(bins))
-            else:
-                raise ValueError(
-                    f"bins has {len(bins)} entries but {what} has {d} column(s)"
-                    + (f" ({total} in all)" if total != d else "")
-                )
-        else:
-            b = (bins,) * d
+        b = self._per_column(self._bins, "bins", "entries", d, offset, total, what)
+        circ = self._per_column(self._circular, "circular", "entries", d, offset, total, what)
         rng = self._range
         if rng is None:
             lo = hi = None
         elif isinstance(rng[0], tuple):
-            if len(rng) == total:
-                r = rng[offset : offset + d]
-            elif d % len(rng) == 0:
-                r = rng * (d // len(rng))
-            else:
-                raise ValueError(
-                    f"range has {len(rng)} pairs but {what} has {d} column(s)"
-                    + (f" ({total} in all)" if total != d else "")
-                )
+            r = self._per_column(rng, "range", "pairs", d, offset, total, what)
             lo = np.array([p[0] for p in r], dtype=np.float64)
             hi = np.array([p[1] for p in r], dtype=np.float64)
         else:
@@ -177,18 +242,61 @@ class BinnedEstimator(Estimator):
             hi,
             np.arange(d, dtype=np.int64),
             float(sum(math.log(v) for v in b)),
+            np.array(circ, dtype=bool) if any(circ) else None,
+            math.prod(b),
         )
         self._spec_cache[key] = spec
         return spec
 
-    def _edges(self, X: np.ndarray, spec) -> tuple[np.ndarray, np.ndarray]:
+    @staticmethod
+    def _per_column(spec: Any, name: str, unit: str, d: int, offset: int, total: int, what: str):
+        """The ``d`` entries of a scalar or per-column parameter for these columns."""
+        if not isinstance(spec, tuple):
+            return (spec,) * d
+        if len(spec) == total:
+            return spec[offset : offset + d]
+        if d % len(spec) == 0:  # one spec per column, repeated over blocks
+            return spec * (d // len(spec))
+        raise ValueError(
+            f"{name} has {len(spec)} {unit} but {what} has {d} column(s)"
+            + (f" ({total} in all)" if total != d else "")
+        )
+
+    def _check(self, x: Any, name: str, min_samples: int = 2) -> np.ndarray:
+        x = exact_integers(x, name, self._range is not None)
+        return super()._check(x, name, min_samples)
+
+    def _prepare(self, X: np.ndarray, spec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(X, lo, hi) for the kernels: circular columns folded onto [0, P) with
+        the wrap point mid-bin, columns whose hi - lo overflows halved."""
         if spec[1] is not None:
-            return spec[1], spec[2]
-        return K.column_ranges(X)
+            lo, hi = spec[1], spec[2]
+        else:
+            lo, hi = K.column_ranges(X)
+        circ = spec[5]
+        if circ is not None:
+            X, lo, hi = X.copy(), lo.copy(), hi.copy()
+            for j in np.flatnonzero(circ):
+                period = hi[j] - lo[j]
+                r = np.mod(X[:, j] - lo[j] + period / (2 * spec[0][j]), period)
+                r[r >= period] = 0.0  # a tiny negative can round up to P
+                X[:, j], lo[j], hi[j] = r, 0.0, period
+        with np.errstate(over="ignore", invalid="ignore"):
+            wide = np.isinf(hi - lo) & np.isfinite(lo) & np.isfinite(hi)
+        if wide.any():
+            # halving is exact, so floor((v - lo) * bins / (hi - lo)) is unchanged
+            X, lo, hi = X.copy(), lo.copy(), hi.copy()
+            X[:, wide] *= 0.5
+            lo[wide] *= 0.5
+            hi[wide] *= 0.5
+        return X, lo, hi
+
+    def _warn_cells(self, measure: str, n: int, cells: int, stacklevel: int = 4) -> None:
+        warn_undersampled(self.name, measure, n, cells, stacklevel)
 
     def _codes(self, X: np.ndarray, spec, name: str) -> tuple[np.ndarray, int]:
         """Joint bin codes of all columns of X and their alphabet bound."""
-        lo, hi = self._edges(X, spec)
+        X, lo, hi = self._prepare(X, spec)
         codes, alphabet, bad = K.joint_codes(X, spec[3], lo, hi, spec[0])
         if bad:
             raise_not_finite((X, name))
@@ -198,11 +306,11 @@ class BinnedEstimator(Estimator):
         """Per-column codes of a whole series (edges from all its samples)."""
         d = S.shape[1]
         spec = self._column_spec(d, 0, d, name)
-        lo, hi = self._edges(S, spec)
-        C, bad = K.column_codes(S, lo, hi, spec[0])
+        P, lo, hi = self._prepare(S, spec)
+        C, bad = K.column_codes(P, lo, hi, spec[0])
         if bad:
             raise_not_finite((S, name))
-        return C, spec[0], spec[4]
+        return C, spec[0], spec[4], spec[6]
 
     @property
     def _method(self) -> int:
@@ -212,9 +320,10 @@ class BinnedEstimator(Estimator):
     def _entropy(self, X: np.ndarray) -> float:
         d = X.shape[1]
         spec = self._column_spec(d, 0, d, "x")
+        self._warn_cells("entropy", X.shape[0], spec[6])
         if self._method == CK.NONE:
-            lo, hi = self._edges(X, spec)
-            return K.entropy_kernel(X, spec[3], lo, hi, spec[0])
+            P, lo, hi = self._prepare(X, spec)
+            return K.entropy_kernel(P, spec[3], lo, hi, spec[0])
         codes, alphabet = self._codes(X, spec, "x")
         return K.corrected_entropy_of_codes(codes, alphabet, self._alphabet(spec[4]), self._method)
 
@@ -227,10 +336,11 @@ class BinnedEstimator(Estimator):
 
     def _mutual_information(self, X: np.ndarray, Y: np.ndarray) -> float:
         sx, sy = self._mi_specs(X, Y)
+        self._warn_cells("mutual_information", X.shape[0], sx[6] * sy[6])
         if self._method == CK.NONE:
-            xlo, xhi = self._edges(X, sx)
-            ylo, yhi = self._edges(Y, sy)
-            return K.mi_kernel(X, sx[3], xlo, xhi, sx[0], Y, sy[3], ylo, yhi, sy[0])
+            PX, xlo, xhi = self._prepare(X, sx)
+            PY, ylo, yhi = self._prepare(Y, sy)
+            return K.mi_kernel(PX, sx[3], xlo, xhi, sx[0], PY, sy[3], ylo, yhi, sy[0])
         a, Ka = self._codes(X, sx, "x")
         b, Kb = self._codes(Y, sy, "y")
         return self._mi_codes(a, Ka, b, Kb, sx[4], sy[4])
@@ -255,12 +365,15 @@ class BinnedEstimator(Estimator):
             return self._block_pi(S, lag, 1, 1)
         d = S.shape[1]
         spec = self._column_spec(d, 0, d, "s")
-        lo, hi = self._edges(S, spec)
-        return K.pi_kernel(S, lo, hi, spec[0], lag)
+        self._warn_cells("predictive_information", S.shape[0] - lag, spec[6] ** 2)
+        P, lo, hi = self._prepare(S, spec)
+        return K.pi_kernel(P, lo, hi, spec[0], lag)
 
-    def _pi_codes(self, S, lag, past, future):
-        C, bins, log_s = self._series_codes(S, "s")
+    def _pi_codes(self, S, lag, past, future, warn=True):
+        C, bins, log_s, cells = self._series_codes(S, "s")
         b = emb.pi_blocks(S.shape[0], lag, past, future)
+        if warn:
+            self._warn_cells("predictive_information", b.n, cells ** (past + future), 5)
         p, Kp = K.embed_codes(C, bins, b.past_start, past, b.n)
         f, Kf = K.embed_codes(C, bins, b.future_start, future, b.n)
         return p, Kp, f, Kf, past * log_s, future * log_s
@@ -277,8 +390,11 @@ class BinnedEstimator(Estimator):
             self._column_spec(dz, dx + dy, tot, "z"),
         )
 
-    def _cmi_all_codes(self, X, Y, Z):
+    def _cmi_all_codes(self, X, Y, Z, warn=True):
         sx, sy, sz = self._cmi_specs(X, Y, Z)
+        if warn:
+            cells = sx[6] * sy[6] * sz[6]
+            self._warn_cells("conditional_mutual_information", X.shape[0], cells, 5)
         a, Ka = self._codes(X, sx, "x")
         b, Kb = self._codes(Y, sy, "y")
         c, Kc = self._codes(Z, sz, "z")
@@ -287,11 +403,13 @@ class BinnedEstimator(Estimator):
     def _conditional_mutual_information(self, X, Y, Z) -> float:
         return self._cmi_codes(*self._cmi_all_codes(X, Y, Z))
 
-    def _te_codes(self, src, tgt, k, l, lag):
+    def _te_codes(self, src, tgt, k, l, lag, warn=True):
         """Codes of (target future, source history, target history)."""
-        Cs, bs, log_s = self._series_codes(src, "source")
-        Ct, bt, log_t = self._series_codes(tgt, "target")
+        Cs, bs, log_s, cells_s = self._series_codes(src, "source")
+        Ct, bt, log_t, cells_t = self._series_codes(tgt, "target")
         b = emb.te_blocks(tgt.shape[0], k, l, lag)
+        if warn:
+            self._warn_cells("transfer_entropy", b.n, cells_t ** (k + 1) * cells_s**l, 5)
         f, Kf = K.embed_codes(Ct, bt, b.future_start, 1, b.n)
         y, Ky = K.embed_codes(Cs, bs, b.source_start, l, b.n)
         x, Kx = K.embed_codes(Ct, bt, b.target_start, k, b.n)
@@ -303,11 +421,14 @@ class BinnedEstimator(Estimator):
     # -- local values (plug-in) -----------------------------------------------
     def _local_entropy(self, X: np.ndarray) -> np.ndarray:
         d = X.shape[1]
-        codes, alphabet = self._codes(X, self._column_spec(d, 0, d, "x"), "x")
+        spec = self._column_spec(d, 0, d, "x")
+        self._warn_cells("entropy", X.shape[0], spec[6])
+        codes, alphabet = self._codes(X, spec, "x")
         return K.local_entropy_of_codes(codes, alphabet)
 
     def _local_mutual_information(self, X, Y) -> np.ndarray:
         sx, sy = self._mi_specs(X, Y)
+        self._warn_cells("mutual_information", X.shape[0], sx[6] * sy[6])
         a, Ka = self._codes(X, sx, "x")
         b, Kb = self._codes(Y, sy, "y")
         return K.local_mi_of_codes(a, Ka, b, Kb)
@@ -333,12 +454,16 @@ class BinnedEstimator(Estimator):
             b, Kb = self._codes(Y, sy, "y")
             return (a, Ka, sx[4]), (b, Kb, sy[4]), None, X.shape[0]
         if measure == "predictive_information":
-            p, Kp, f, Kf, lp, lf = self._pi_codes(data[0], kw["lag"], kw["past"], kw["future"])
+            p, Kp, f, Kf, lp, lf = self._pi_codes(
+                data[0], kw["lag"], kw["past"], kw["future"], warn=False
+            )
             return (p, Kp, lp), (f, Kf, lf), None, p.shape[0]
         if measure == "conditional_mutual_information":
-            a, Ka, b, Kb, c, Kc, la, lb, lc = self._cmi_all_codes(*data)
+            a, Ka, b, Kb, c, Kc, la, lb, lc = self._cmi_all_codes(*data, warn=False)
         else:
-            a, Ka, b, Kb, c, Kc, la, lb, lc = self._te_codes(*data, kw["k"], kw["l"], kw["lag"])
+            a, Ka, b, Kb, c, Kc, la, lb, lc = self._te_codes(
+                *data, kw["k"], kw["l"], kw["lag"], warn=False
+            )
         return (a, Ka, la), (b, Kb, lb), (c, Kc, lc), a.shape[0]
 
     def _null_distribution(self, A, B, C, perms):

@@ -103,6 +103,15 @@ class KSGEstimator(Estimator):
         the same serial code and summed in a fixed order. One thread is the
         default because on a small, shared machine threads do not pay.
         Surrogate tests (``significance``) run whole surrogates per thread.
+    standardise : bool, default True
+        Scale each column of every argument (x, y, z; the whole series s; a
+        TE's source and target) to zero mean and unit variance (population
+        std; constant columns are only centred) before the neighbour search, as
+        JIDT does by default, so that the max-norm does not depend on the
+        data's units: MI, CMI, PI and TE are then invariant under a rescaling
+        of any column. Entropies are reported for the data as given,
+        H(X) = H(X / s) + sum_j log s_j. ``False`` searches in the raw metric
+        (NPEET, and JIDT with ``NORMALISE=false``, agree with it to 1e-13).
 
     Notes
     -----
@@ -170,8 +179,12 @@ class KSGEstimator(Estimator):
         noise: float = 0.0,
         seed: int = 0,
         n_jobs: int = 1,
+        standardise: bool = True,
     ) -> None:
         self.k = k
+        self.standardise = standardise
+        if not isinstance(standardise, (bool, np.bool_)):
+            raise TypeError(f"standardise must be True or False, got {standardise!r}")
         self.algorithm = algorithm
         self.base = base
         self.noise = noise
@@ -194,8 +207,21 @@ class KSGEstimator(Estimator):
         if n <= self._k:
             raise ValueError(f"k={self._k} needs at least {self._k + 1} samples in {what}, got {n}")
 
+    def _scales(self, A: np.ndarray) -> np.ndarray | None:
+        """Per-column standard deviations used by ``standardise`` (1 for constant
+        columns), or None when not standardising."""
+        if not self.standardise:
+            return None
+        scale = A.std(axis=0)
+        scale[~(scale > 0.0)] = 1.0
+        return scale
+
     def _jitter(self, A: np.ndarray, stream: int) -> np.ndarray:
-        """A plus seeded Gaussian noise of relative size ``noise`` per column."""
+        """A standardised (``standardise``) plus seeded Gaussian noise of
+        relative size ``noise`` per column."""
+        scale = self._scales(A)
+        if scale is not None:
+            A = (A - A.mean(axis=0)) / scale
         if self._noise == 0.0:
             return A
         rng = np.random.default_rng([self._seed, stream])
@@ -281,8 +307,13 @@ class KSGEstimator(Estimator):
         return emb.block(S, b.past_start, past, b.n), emb.block(S, b.future_start, future, b.n)
 
     # -- hooks --------------------------------------------------------------
+    def _log_scale(self, X: np.ndarray) -> float:
+        """sum_j log s_j: H(X) = H(X / s) + sum_j log s_j undoes ``standardise``."""
+        scale = self._scales(X)
+        return 0.0 if scale is None else float(np.log(scale).sum())
+
     def _entropy(self, X: np.ndarray) -> float:
-        return float(K.kl_sum(*self._kl_parts(X)))
+        return float(K.kl_sum(*self._kl_parts(X))) + self._log_scale(X)
 
     def _mutual_information(self, X: np.ndarray, Y: np.ndarray) -> float:
         return self._ksg(self._jitter(X, 0), self._jitter(Y, 1))
@@ -296,7 +327,7 @@ class KSGEstimator(Estimator):
 
     # -- local values: the per-point terms, whose means are the estimates -------
     def _local_entropy(self, X: np.ndarray) -> np.ndarray:
-        return K.kl_local(*self._kl_parts(X))
+        return K.kl_local(*self._kl_parts(X)) + self._log_scale(X)
 
     def _local_mutual_information(self, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
         return K.ksg_local(*self._ksg_parts(self._jitter(X, 0), self._jitter(Y, 1)))

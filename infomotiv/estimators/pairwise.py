@@ -22,12 +22,30 @@ import numpy as np
 from .._validation import check_base, check_int
 from . import _pairwise_kernels as PK
 from .base import Estimator
-from .binned import BinnedEstimator
+from .binned import BinnedEstimator, exact_integers, warn_undersampled
 
 __all__ = ["PairwiseEstimator"]
 
 # bin counts above this are left to the generic loop (joint codes could overflow)
 _FAST_MAX_BINS = 1 << 20
+#: inner parameters that, given per column, are per sensor (see the class notes)
+_PER_SENSOR = ("bins", "range", "circular")
+
+
+def _per_sensor(params: dict) -> dict[str, tuple]:
+    """The inner parameters given per column: bins/circular as sequences, range as
+    a sequence of (lo, hi) pairs."""
+    out = {}
+    for name in _PER_SENSOR:
+        v = params.get(name)
+        if isinstance(v, np.ndarray):
+            v = v.tolist()
+        if not isinstance(v, (list, tuple)) or len(v) == 0:
+            continue
+        if name == "range" and not all(isinstance(r, (list, tuple, np.ndarray)) for r in v):
+            continue  # one (lo, hi) for every sensor
+        out[name] = tuple(tuple(r) if name == "range" else r for r in v)
+    return out
 
 
 def _check_pairs(pairs: Any) -> int | str | tuple[tuple[int, int], ...]:
@@ -81,7 +99,11 @@ class PairwiseEstimator(Estimator):
     base : 2, "e" or positive float, default 2
         Logarithm base of the summed result.
     **params
-        Passed to the inner estimator (e.g. ``bins=10, range=(-1, 1)``).
+        Passed to the inner estimator (e.g. ``bins=10, range=(-1, 1)``). Given
+        per column, the binned inner estimator's ``bins``, ``range`` and
+        ``circular`` are **per sensor**: one entry per column of the data (a
+        list of d entries; pair (k, l) uses entries k and l), or one entry for
+        all. Any other length is an error.
 
     Attributes
     ----------
@@ -135,6 +157,8 @@ class PairwiseEstimator(Estimator):
             raise TypeError(f"redraw must be True or False, got {redraw!r}")
         check_base(base)
         self._inner = get(estimator, **params)
+        self._sensor_specs = _per_sensor(self.params)
+        self._pair_inners: dict[tuple[int, int], Estimator] = {}
         if getattr(self._inner, "normalise", False):
             raise ValueError(
                 "pairwise normalises the sum over pairs itself: pass normalise=True to "
@@ -200,17 +224,50 @@ class PairwiseEstimator(Estimator):
                 if not self.redraw:
                     self._fixed[d] = arr
         self.pairs_ = [(int(k), int(l)) for k, l in arr]
+        for name, v in self._sensor_specs.items():
+            if len(v) not in (1, d):
+                raise ValueError(
+                    f"pairwise: {name} has {len(v)} entries but {what} has {d} sensors "
+                    f"(columns): give one per sensor ({d}) or one for all"
+                )
         return arr
+
+    def _pair_inner(self, k: int, l: int) -> Estimator:
+        """The inner estimator of pair (k, l): its sensors' bins/range/circular."""
+        if not self._sensor_specs:
+            return self._inner
+        key = (int(k), int(l))
+        est = self._pair_inners.get(key)
+        if est is None:
+            from . import get
+
+            kw = dict(self.params)
+            for name, v in self._sensor_specs.items():
+                kw[name] = (v[0], v[0]) if len(v) == 1 else (v[k], v[l])
+            est = self._pair_inners[key] = get(self.estimator, **kw)
+        return est
+
+    def _check(self, x: Any, name: str, min_samples: int = 2) -> np.ndarray:
+        if isinstance(self._inner, BinnedEstimator):
+            x = exact_integers(x, name, self._inner._range is not None)
+        return super()._check(x, name, min_samples)
+
+    def _warn(self, measure: str, n: int, per_pair_columns: int, b: int) -> None:
+        warn_undersampled("pairwise", measure + " (per pair)", n, b**per_pair_columns, 4)
 
     # -- fast path ------------------------------------------------------------
     def _uniform_spec(self, d: int, offset: int, total: int, what: str):
         """(bins, lo, hi) when the binned spec is one for every column, else None."""
         inner = self._inner
-        # only the plain plug-in has a fast path; a bias correction takes the loop
+        # only the plain plug-in has a fast path; a bias correction, per-sensor
+        # bins or ranges and circular columns take the loop
         if type(inner) is not BinnedEstimator or getattr(inner, "correction", "none") != "none":
             return None
-        b, lo, hi = inner._column_spec(2, offset, total, what)[:3]
-        if b[0] != b[1] or b[0] > _FAST_MAX_BINS:
+        if self._sensor_specs:
+            return None
+        spec = inner._column_spec(2, offset, total, what)
+        b, lo, hi = spec[:3]
+        if b[0] != b[1] or b[0] > _FAST_MAX_BINS or spec[5] is not None:
             return None
         if lo is not None and (lo[0] != lo[1] or hi[0] != hi[1]):
             return None
@@ -218,16 +275,22 @@ class PairwiseEstimator(Estimator):
 
     @staticmethod
     def _edges(A: np.ndarray, lo, hi):
+        """Per-column edges, or None where a span overflows (the loop halves it)."""
         if lo is None:
-            return PK.column_ranges(A)
-        d = A.shape[1]
-        return np.full(d, lo[0]), np.full(d, hi[0])
+            lo, hi = PK.column_ranges(A)
+        else:
+            d = A.shape[1]
+            lo, hi = np.full(d, lo[0]), np.full(d, hi[0])
+        with np.errstate(over="ignore", invalid="ignore"):
+            if np.isinf(hi - lo).any():
+                return None
+        return lo, hi
 
     def _loop(self, hook: str, pairs: np.ndarray, arrays: tuple, *args: Any):
         """sum over pairs of the inner ``hook`` on the pair's columns of ``arrays``."""
-        fn = getattr(self._inner, hook)
         total = 0.0
         for p in pairs:
+            fn = getattr(self._pair_inner(p[0], p[1]), hook)
             total = total + fn(*(np.ascontiguousarray(A[:, p]) for A in arrays), *args)
         return total
 
@@ -243,9 +306,10 @@ class PairwiseEstimator(Estimator):
     def _entropy(self, X: np.ndarray) -> float:
         pairs = self._draw(X.shape[1], "x")
         spec = self._uniform_spec(2, 0, 2, "x")
-        if spec is not None:
-            lo, hi = self._edges(X, spec[1], spec[2])
-            return float(PK.pairwise_entropy(X, pairs, lo, hi, spec[0]))
+        edges = None if spec is None else self._edges(X, spec[1], spec[2])
+        if edges is not None:
+            self._warn("entropy", X.shape[0], 2, spec[0])
+            return float(PK.pairwise_entropy(X, pairs, *edges, spec[0]))
         return float(self._loop("_entropy", pairs, (X,)))
 
     def _mutual_information(self, X: np.ndarray, Y: np.ndarray) -> float:
@@ -253,18 +317,22 @@ class PairwiseEstimator(Estimator):
         pairs = self._draw(X.shape[1], "x")
         sx = self._uniform_spec(2, 0, 4, "x")
         sy = self._uniform_spec(2, 2, 4, "y")
-        if sx is not None and sy is not None:
-            xlo, xhi = self._edges(X, sx[1], sx[2])
-            ylo, yhi = self._edges(Y, sy[1], sy[2])
-            return float(PK.pairwise_mi(X, Y, pairs, xlo, xhi, sx[0], ylo, yhi, sy[0]))
+        ex = None if sx is None else self._edges(X, sx[1], sx[2])
+        ey = None if sy is None else self._edges(Y, sy[1], sy[2])
+        if ex is not None and ey is not None:
+            warn_undersampled(
+                "pairwise", "mutual_information (per pair)", X.shape[0], (sx[0] * sy[0]) ** 2, 3
+            )
+            return float(PK.pairwise_mi(X, Y, pairs, *ex, sx[0], *ey, sy[0]))
         return float(self._loop("_mutual_information", pairs, (X, Y)))
 
     def _predictive_information(self, S: np.ndarray, lag: int) -> float:
         pairs = self._draw(S.shape[1], "s")
         spec = self._uniform_spec(2, 0, 2, "s")
-        if spec is not None:
-            lo, hi = self._edges(S, spec[1], spec[2])
-            return float(PK.pairwise_pi(S, pairs, lo, hi, spec[0], lag))
+        edges = None if spec is None else self._edges(S, spec[1], spec[2])
+        if edges is not None:
+            self._warn("predictive_information", S.shape[0] - lag, 4, spec[0])
+            return float(PK.pairwise_pi(S, pairs, *edges, spec[0], lag))
         return float(self._loop("_predictive_information", pairs, (S,), lag))
 
     def _block_pi(self, S: np.ndarray, lag: int, past: int, future: int) -> float:
@@ -304,11 +372,10 @@ class PairwiseEstimator(Estimator):
     # -- normalisation (normalise=True) ----------------------------------------
     def _log_alphabet(self, X: np.ndarray) -> float | None:
         """Sum over the latest call's pairs of the inner log|S_k, S_l| (nats)."""
-        inner = self._inner._log_alphabet
         pair = np.empty((2, 2))
         total = 0.0
-        for _ in self.pairs_:
-            la = inner(pair)
+        for k, l in self.pairs_:
+            la = self._pair_inner(k, l)._log_alphabet(pair)
             if la is None:
                 return None
             total += la
