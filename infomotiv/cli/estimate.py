@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import json
 import math
+import re
+import warnings
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -16,7 +18,7 @@ from typing import Any
 import click
 import numpy as np
 
-from .._io import save_npy, save_npz
+from .._io import save_npy, save_npz, write_text
 from ._options import parse_param
 
 __all__ = ["estimate_command", "load_trace", "EXAMPLE_TRACE"]
@@ -51,14 +53,17 @@ def load_trace(path: str | Path, key: str | None = None) -> np.ndarray:
     """Read a trace from ``.npy``, ``.npz`` (``key``) or ``.csv``/``.txt``.
 
     Returns the array as stored; shape checks are the estimators'. Raises
-    ``ValueError`` with a one-line message for unreadable files.
+    ``ValueError`` with a one-line message naming the file for unreadable files.
     """
     path = Path(path)
     if not path.exists():
         raise ValueError(f"file not found: {path}")
+    if path.is_dir():
+        raise ValueError(f"{path} is a directory, not a trace file")
     suffix = path.suffix.lower()
     try:
         if suffix == ".npy":
+            _check_npy_magic(path)
             data = np.load(path, allow_pickle=False)
         elif suffix == ".npz":
             with np.load(path, allow_pickle=False) as archive:
@@ -71,19 +76,66 @@ def load_trace(path: str | Path, key: str | None = None) -> np.ndarray:
                     raise ValueError(f"{path.name} has no array {key!r}; it holds {keys}")
                 data = archive[key]
         elif suffix in (".csv", ".txt", ".tsv"):
-            delimiter = "," if suffix == ".csv" else None
-            try:
-                data = np.loadtxt(path, delimiter=delimiter, ndmin=1)
-            except ValueError:  # a header row
-                data = np.loadtxt(path, delimiter=delimiter, ndmin=1, skiprows=1)
+            data = _load_text(path, "," if suffix == ".csv" else None)
         else:
             raise ValueError(f"unsupported file type {suffix!r}: use .npy, .npz or .csv")
-    except ValueError:
+    except ValueError as exc:
+        msg = str(exc)
+        if "allow_pickle" in msg:  # numpy's advice does not fit a command line
+            raise ValueError(
+                f"{path} holds Python objects (pickled data), which are not loaded for "
+                "safety: save a numeric array with numpy.save"
+            ) from None
+        if str(path.name) not in msg and str(path) not in msg:
+            raise ValueError(f"cannot read {path}: {msg.splitlines()[0]}") from None
         raise
     except Exception as exc:  # corrupt files surface as one clear line
         raise ValueError(f"cannot read {path}: {exc}") from exc
     if data.dtype.kind not in "biuf":
         raise ValueError(f"{path.name} does not hold real numbers (dtype {data.dtype})")
+    return data
+
+
+def _check_npy_magic(path: Path) -> None:
+    """A clear message for a file named .npy that is not one (text, a pickle)."""
+    with open(path, "rb") as f:
+        head = f.read(512)
+    if head.startswith(b"\x93NUMPY"):
+        return
+    if not head:
+        raise ValueError(f"{path} is empty")
+    if head[:1] == b"\x80":  # pickle protocol 2+
+        raise ValueError(
+            f"{path} is a Python pickle, not a NumPy .npy file; pickles are not loaded for "
+            "safety: save a numeric array with numpy.save"
+        )
+    try:
+        head.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ValueError(f"{path} is not a NumPy .npy file (no .npy header)") from None
+    raise ValueError(f"{path} is a text file, not a binary .npy file: rename it .csv or .txt")
+
+
+def _load_text(path: Path, delimiter: str | None) -> np.ndarray:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
+        try:
+            try:
+                data = np.loadtxt(path, delimiter=delimiter, ndmin=1)
+            except ValueError as exc:  # a header row
+                if "number of columns changed" in str(exc):
+                    raise
+                data = np.loadtxt(path, delimiter=delimiter, ndmin=1, skiprows=1)
+        except ValueError as exc:
+            m = re.search(r"changed from (\d+) to (\d+) at row (\d+)", str(exc))
+            if m:
+                raise ValueError(
+                    f"{path}: row {m.group(3)} has {m.group(2)} column(s) where the rows before "
+                    f"have {m.group(1)}; every row needs the same number of columns"
+                ) from None
+            raise ValueError(f"cannot read {path}: {str(exc).splitlines()[0]}") from None
+    if data.size == 0:
+        raise ValueError(f"{path} is empty: it holds no numbers")
     return data
 
 
@@ -104,6 +156,75 @@ def _columns(arr: np.ndarray, measure: str, x_cols, y_cols, z_cols):
         if not -arr.shape[1] <= c < arr.shape[1]:
             raise ValueError(f"column {c} is out of range for a trace with {arr.shape[1]} columns")
     return arr[:, xc], arr[:, yc], (arr[:, zc] if zc else None)
+
+
+_LOCAL_SUFFIXES = (".npy", ".npz", ".txt", ".csv")
+
+
+def _check_local_path(path: Path) -> None:
+    """Refuse a --local target that cannot be written as asked, before computing."""
+    suffix = path.suffix.lower()
+    if suffix not in _LOCAL_SUFFIXES:
+        raise ValueError(
+            f"--local {path}: use a .npy, .npz, .txt or .csv file name, got {suffix or 'none'!r}"
+        )
+    parent = path.parent
+    if not parent.is_dir():
+        raise ValueError(f"--local {path}: directory {parent} does not exist")
+    if path.is_dir():
+        raise ValueError(f"--local {path} is a directory")
+
+
+def _write_local(path: Path, local: dict[str, np.ndarray]) -> None:
+    suffix = path.suffix.lower()
+    if suffix == ".npz":
+        save_npz(path, **local)
+        return
+    key = "predictive_information" if "predictive_information" in local else next(iter(local))
+    if suffix == ".npy":
+        save_npy(path, local[key])
+    else:  # one value per line, full precision
+        write_text(path, "".join(f"{v!r}\n" for v in local[key].astype(float).tolist()))
+
+
+def _resolve_method(method: str) -> str:
+    """The registered name, matched case-insensitively (``KSG`` -> ``ksg``)."""
+    from .. import estimators
+
+    known = estimators.available()
+    if method in known:
+        return method
+    same = [k for k in known if k.lower() == method.lower()]
+    return same[0] if len(same) == 1 else method
+
+
+def _describe(est: Any) -> str:
+    """The estimator and its binning (or neighbour) settings, for the text output."""
+    params = est.get_params()
+    name = getattr(est, "name", "") or type(est).__name__
+    if name == "pairwise":
+        inner = est._inner
+        pairs = params["pairs"]
+        what = (
+            "all" if pairs == "all" else (len(pairs) if isinstance(pairs, (list, tuple)) else pairs)
+        )
+        return f"pairwise over {what} sensor pairs of {_describe(inner)}"
+    if name == "binned":
+        bins = params["bins"]
+        b = f"{bins} bins" if isinstance(bins, int) else f"bins {list(bins)}"
+        rng = params["range"]
+        r = "range: each column's min..max" if rng is None else f"range {tuple(rng)}"
+        parts = [f"{b} per column", r]
+        if params.get("circular") not in (False, None):
+            parts.append(f"circular {params['circular']}")
+        if params.get("correction", "none") != "none":
+            parts.append(f"correction {params['correction']}")
+        return f"binned ({', '.join(parts)})"
+    if name == "ksg":
+        std = "standardised" if params.get("standardise", True) else "raw metric"
+        return f"ksg (k={params['k']}, algorithm {params['algorithm']}, {std})"
+    shown = ", ".join(f"{k}={v!r}" for k, v in params.items() if k not in ("base", "normalise"))
+    return f"{name} ({shown})" if shown else name
 
 
 def _example_path() -> Path:
@@ -177,6 +298,7 @@ def estimate_command(
     from .. import estimators
     from ..registry import PluginLoadError, UnknownNameError
 
+    method = _resolve_method(method)
     try:
         est_params: dict[str, Any] = dict(parse_param(p) for p in params)
     except click.BadParameter as exc:  # one line, like every other error here
@@ -192,56 +314,88 @@ def estimate_command(
     if normalise:
         est_params["normalise"] = True
     measures = measure or ("entropy", "pi")
+    if significance is not None and "entropy" in measure:
+        raise click.ClickException(
+            "--significance tests a dependence (pi, mi, cmi, te); entropy has no null to test "
+            "against: drop --measure entropy or --significance"
+        )
+
+    if significance is not None and significance < 1:
+        raise click.ClickException(f"--significance must be >= 1, got {significance}")
 
     path = file if file is not None else _example_path()
+    caught: list[warnings.WarningMessage] = []
     try:
-        data = load_trace(path, key)
-        est = estimators.get(method, **est_params)
-        arr = data.reshape(-1, 1) if data.ndim == 1 else data
-        if arr.ndim != 2:
-            raise ValueError(f"the trace must have shape (T,) or (T, d), got {data.shape}")
-        calls: dict[str, tuple] = {}  # estimator method -> (args, kwargs)
-        for m in measures:
-            if m == "entropy":
-                calls["entropy"] = ((data,), {})
-            elif m == "pi":
-                calls["predictive_information"] = ((data,), {"lag": lag})
-            else:
-                xs, ys, zs = _columns(arr, m, x_cols, y_cols, z_cols)
-                if m == "mi":
-                    calls["mutual_information"] = ((xs, ys), {})
-                elif m == "cmi":
-                    calls["conditional_mutual_information"] = ((xs, ys, zs), {})
-                else:
-                    kw = {"k": history, "l": source_history, "lag": lag}
-                    calls["transfer_entropy"] = ((xs, ys), kw)
-        results = {m: getattr(est, m)(*a, **kw) for m, (a, kw) in calls.items()}
-        p_values: dict[str, float] = {}
-        if significance is not None:
-            if significance < 1:
-                raise ValueError(f"--significance must be >= 1, got {significance}")
-            for m, (a, kw) in calls.items():
-                if m != "entropy":
-                    res = est.significance(m, *a, n=significance, **kw)
-                    p_values[m] = res.p_value
         if local_out is not None:
-            local = {m: getattr(est, f"local_{m}")(*a, **kw) for m, (a, kw) in calls.items()}
-            if local_out.suffix.lower() == ".npz":
-                save_npz(local_out, **local)
-            else:
-                key = (
-                    "predictive_information"
-                    if "predictive_information" in local
-                    else next(iter(local))
-                )
-                save_npy(local_out, local[key])
+            _check_local_path(local_out)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            data, est, arr, results, p_values, local = _compute(
+                estimators, method, est_params, path, key, measures, x_cols, y_cols, z_cols,
+                lag, history, source_history, significance, local_out is not None,
+            )  # fmt: skip
+        if local is not None:
+            _write_local(local_out, local)
     except UnknownNameError as exc:
         raise click.ClickException(str(exc)) from None
     except click.BadParameter as exc:
         raise click.ClickException(exc.format_message()) from None
-    except (ValueError, TypeError, NotImplementedError, PluginLoadError, OSError) as exc:
-        raise click.ClickException(str(exc).splitlines()[0]) from None
+    except (
+        ValueError, TypeError, NotImplementedError, PluginLoadError, OSError, OverflowError,
+        MemoryError,
+    ) as exc:  # fmt: skip
+        text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise click.ClickException(text) from None
+    seen: set[str] = set()
+    for w in caught:  # once each, one line, no Python source line
+        msg = str(w.message).splitlines()[0] if str(w.message) else w.category.__name__
+        if msg not in seen:
+            seen.add(msg)
+            click.echo(f"warning: {msg}", err=True)
+    _report(est, method, path, arr, results, p_values, significance, local_out, lag, as_json)
 
+
+def _compute(
+    estimators, method, est_params, path, key, measures, x_cols, y_cols, z_cols, lag, history,
+    source_history, significance, want_local,
+):  # fmt: skip
+    """Load the trace and evaluate every measure (and p-values, local values)."""
+    data = load_trace(path, key)
+    est = estimators.get(method, **est_params)
+    arr = data.reshape(-1, 1) if data.ndim == 1 else data
+    if arr.ndim != 2:
+        raise ValueError(f"the trace must have shape (T,) or (T, d), got {data.shape}")
+    calls: dict[str, tuple] = {}  # estimator method -> (args, kwargs)
+    for m in measures:
+        if m == "entropy":
+            calls["entropy"] = ((data,), {})
+        elif m == "pi":
+            calls["predictive_information"] = ((data,), {"lag": lag})
+        else:
+            xs, ys, zs = _columns(arr, m, x_cols, y_cols, z_cols)
+            if m == "mi":
+                calls["mutual_information"] = ((xs, ys), {})
+            elif m == "cmi":
+                calls["conditional_mutual_information"] = ((xs, ys, zs), {})
+            else:
+                kw = {"k": history, "l": source_history, "lag": lag}
+                calls["transfer_entropy"] = ((xs, ys), kw)
+    results = {m: getattr(est, m)(*a, **kw) for m, (a, kw) in calls.items()}
+    p_values: dict[str, float] = {}
+    if significance is not None:
+        if significance < 1:
+            raise ValueError(f"--significance must be >= 1, got {significance}")
+        for m, (a, kw) in calls.items():
+            if m != "entropy":
+                res = est.significance(m, *a, n=significance, **kw)
+                p_values[m] = res.p_value
+    local = None
+    if want_local:
+        local = {m: getattr(est, f"local_{m}")(*a, **kw) for m, (a, kw) in calls.items()}
+    return data, est, arr, results, p_values, local
+
+
+def _report(est, method, path, arr, results, p_values, significance, local_out, lag, as_json):
     unit = "normalised" if getattr(est, "normalise", False) else est.unit
     if as_json:
         out: dict[str, Any] = {
@@ -251,6 +405,7 @@ def estimate_command(
             "n_dims": int(arr.shape[1]),
             "file": str(path),
             "lag": lag,
+            "estimator": _describe(est),
             "params": {k: v for k, v in est.get_params().items() if _jsonable(v)},
         }
         out.update(results)
@@ -262,6 +417,7 @@ def estimate_command(
         click.echo(json.dumps(out))
         return
     click.echo(f"{path.name}: {arr.shape[0]} samples x {arr.shape[1]} dims, method {method}")
+    click.echo(f"estimator: {_describe(est)}")
     for name, value in results.items():
         p = f" (p = {p_values[name]:.4g}, {significance} surrogates)" if name in p_values else ""
         click.echo(f"{name}: {value:.6g} {unit}{p}")

@@ -11,6 +11,10 @@ from ._options import parse_param
 
 __all__ = ["render_command"]
 
+#: largest picture side, and largest GIF frame (a GIF holds about 100 frames)
+MAX_SIDE = 4096
+MAX_GIF_PIXELS = 1920 * 1080
+
 
 @click.command("render")
 @click.argument("name")
@@ -49,7 +53,19 @@ def render_command(
     params: tuple[str, ...],
 ) -> None:
     """Render task NAME (e.g. hexapod-rescue) to a PNG picture or a GIF video."""
-    kw = dict(parse_param(p) for p in params)
+    if not (16 <= width <= MAX_SIDE and 16 <= height <= MAX_SIDE):
+        raise click.ClickException(
+            f"--width/--height must be 16 to {MAX_SIDE} pixels, got {width} x {height}"
+        )
+    if str(out).lower().endswith(".gif") and width * height > MAX_GIF_PIXELS:
+        raise click.ClickException(
+            f"--width x --height of a GIF must be at most {MAX_GIF_PIXELS} pixels per frame "
+            f"(1920 x 1080; it holds about 100 frames), got {width} x {height}"
+        )
+    try:
+        kw = dict(parse_param(p) for p in params)
+    except click.BadParameter as exc:
+        raise click.ClickException(exc.format_message()) from None
     if wall_height is not None:
         kw["wall_height"] = wall_height
     try:
@@ -57,8 +73,9 @@ def render_command(
         if theta_file is not None:
             theta = np.load(theta_file) if theta_file.endswith(".npy") else np.loadtxt(theta_file)
         res = render_task(name, out, theta=theta, width=width, height=height, backend=backend, **kw)
-    except (ValueError, TypeError, KeyError, RuntimeError, OSError) as exc:
-        raise click.ClickException(str(exc)) from exc
+    except (ValueError, TypeError, KeyError, RuntimeError, OSError, MemoryError) as exc:
+        text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise click.ClickException(text) from None
     click.echo(f"wrote {res['out']} ({res['method']})")
     if res["method"] == "schematic":
         click.echo(f"OpenGL rendering unavailable, drew a schematic instead: {res['reason']}")

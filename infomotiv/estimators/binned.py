@@ -38,8 +38,21 @@ def _check_bins(bins: Any) -> tuple[int, ...] | int:
     if isinstance(bins, (list, tuple, np.ndarray)):
         if len(bins) == 0:
             raise ValueError("bins must be a positive integer or a non-empty sequence of them")
-        return tuple(check_int(b, f"bins[{i}]", minimum=1) for i, b in enumerate(bins))
-    return check_int(bins, "bins", minimum=1)
+        out = tuple(check_int(b, f"bins[{i}]", minimum=1) for i, b in enumerate(bins))
+        for i, b in enumerate(out):
+            _check_max_bins(b, f"bins[{i}]")
+        return out
+    return _check_max_bins(check_int(bins, "bins", minimum=1), "bins")
+
+
+#: more bins than this do not fit the int64 bin codes
+_MAX_BINS = 2**62
+
+
+def _check_max_bins(b: int, name: str) -> int:
+    if b > _MAX_BINS:
+        raise ValueError(f"{name} must be at most 2**62 = {_MAX_BINS}, got {b}")
+    return b
 
 
 def _check_pair(pair: Any, name: str) -> tuple[float, float]:
