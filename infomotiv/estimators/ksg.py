@@ -207,21 +207,21 @@ class KSGEstimator(Estimator):
         if n <= self._k:
             raise ValueError(f"k={self._k} needs at least {self._k + 1} samples in {what}, got {n}")
 
-    def _scales(self, A: np.ndarray) -> np.ndarray | None:
-        """Per-column standard deviations used by ``standardise`` (1 for constant
-        columns), or None when not standardising."""
+    def _standardised(self, A: np.ndarray) -> tuple[np.ndarray, float]:
+        """A with each column centred and scaled to unit (population) variance
+        when ``standardise`` (constant columns only centred), and sum_j log s_j,
+        the entropy shift H(A) = H(A / s) + sum_j log s_j."""
         if not self.standardise:
-            return None
+            return A, 0.0
         scale = A.std(axis=0)
         scale[~(scale > 0.0)] = 1.0
-        return scale
+        return np.ascontiguousarray((A - A.mean(axis=0)) / scale), float(np.log(scale).sum())
+
+    def _std(self, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+        return tuple(self._standardised(A)[0] for A in arrays)
 
     def _jitter(self, A: np.ndarray, stream: int) -> np.ndarray:
-        """A standardised (``standardise``) plus seeded Gaussian noise of
-        relative size ``noise`` per column."""
-        scale = self._scales(A)
-        if scale is not None:
-            A = (A - A.mean(axis=0)) / scale
+        """A plus seeded Gaussian noise of relative size ``noise`` per column."""
         if self._noise == 0.0:
             return A
         rng = np.random.default_rng([self._seed, stream])
@@ -246,6 +246,7 @@ class KSGEstimator(Estimator):
         n = X.shape[0]
         self._check_n(n, "x and y")
         k = self._k
+        X, Y = self._std(X, Y)  # the arguments of the search, column by column
         Z = np.ascontiguousarray(np.hstack((X, Y)))
         eps, epsx, epsy, dups = self._run(K.joint_knn, Z, k, X.shape[1])
         if self._algorithm == 1:
@@ -261,6 +262,7 @@ class KSGEstimator(Estimator):
         """Per-point eps, duplicate counts and n_xz, n_yz, n_z of Frenzel-Pompe."""
         self._check_n(X.shape[0], what)
         k = self._k
+        X, Y, Z = self._std(X, Y, Z)
         W = np.ascontiguousarray(np.hstack((X, Y, Z)))
         eps, _, _, dups = self._run(K.joint_knn, W, k, X.shape[1])
         nxz = self._run(K.marginal_counts, np.ascontiguousarray(np.hstack((X, Z))), eps, True)
@@ -283,7 +285,8 @@ class KSGEstimator(Estimator):
     def _kl_parts(self, X: np.ndarray):
         n, d = X.shape
         self._check_n(n, "x")
-        logr, kk = self._run(K.kl_terms, self._jitter(X, 0), self._k)
+        X, shift = self._standardised(self._jitter(X, 0))
+        logr, kk = self._run(K.kl_terms, X, self._k)
         if kk.min() < 0:
             raise ValueError(
                 "x: all samples are identical, so its differential entropy is -inf; "
@@ -298,7 +301,7 @@ class KSGEstimator(Estimator):
                 UserWarning,
                 stacklevel=4,
             )
-        return logr, kk, float(d)
+        return (logr, kk, float(d)), shift
 
     def _blocks(self, S: np.ndarray, lag: int, past: int, future: int):
         """Past and future blocks of the once-jittered series."""
@@ -307,13 +310,9 @@ class KSGEstimator(Estimator):
         return emb.block(S, b.past_start, past, b.n), emb.block(S, b.future_start, future, b.n)
 
     # -- hooks --------------------------------------------------------------
-    def _log_scale(self, X: np.ndarray) -> float:
-        """sum_j log s_j: H(X) = H(X / s) + sum_j log s_j undoes ``standardise``."""
-        scale = self._scales(X)
-        return 0.0 if scale is None else float(np.log(scale).sum())
-
     def _entropy(self, X: np.ndarray) -> float:
-        return float(K.kl_sum(*self._kl_parts(X))) + self._log_scale(X)
+        parts, shift = self._kl_parts(X)
+        return float(K.kl_sum(*parts)) + shift
 
     def _mutual_information(self, X: np.ndarray, Y: np.ndarray) -> float:
         return self._ksg(self._jitter(X, 0), self._jitter(Y, 1))
@@ -327,7 +326,8 @@ class KSGEstimator(Estimator):
 
     # -- local values: the per-point terms, whose means are the estimates -------
     def _local_entropy(self, X: np.ndarray) -> np.ndarray:
-        return K.kl_local(*self._kl_parts(X)) + self._log_scale(X)
+        parts, shift = self._kl_parts(X)
+        return K.kl_local(*parts) + shift
 
     def _local_mutual_information(self, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
         return K.ksg_local(*self._ksg_parts(self._jitter(X, 0), self._jitter(Y, 1)))
@@ -353,6 +353,12 @@ class KSGEstimator(Estimator):
 
     # -- significance: jitter once, so every surrogate shares the estimate's noise
     def _prepare_test(self, measure: str, data: tuple, kw: dict) -> tuple:
+        A, B, C, n = self._unstandardised_test(measure, data, kw)
+        # reordering rows changes no column's mean or variance: standardise once
+        A, B = self._std(A, B)
+        return A, B, None if C is None else self._std(C)[0], n
+
+    def _unstandardised_test(self, measure: str, data: tuple, kw: dict) -> tuple:
         if measure == "transfer_entropy":
             A, B, C = self._te_xyz(*data, kw["k"], kw["l"], kw["lag"])
             return A, B, C, A.shape[0]
