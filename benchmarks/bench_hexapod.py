@@ -15,7 +15,15 @@ in CPU time of this process (the machine is shared: CPU time is what the
 single-threaded comparisons use, wall time what the 2-thread speed-up uses).
 The last row per task times the episode with ``mj_step`` replaced by a no-op,
 i.e. the pure cost of controller, servo mapping, recording and checks (in % of
-the replay loop's time). Run:
+the replay loop's time).
+
+Self-rescue, old model vs new (issue 11), side by side in one run, rounds
+interleaved: the model before issue 11 (``benchmarks/_legacy_rescue.py``: PD
+hip servos, 0.005 s steps, 4 per control step) against the current one
+(LpzRobots ``simulations/hexapod/main.cpp``: velocity servos updated every
+0.01 s step by a jitted kernel, 2 steps per control step), episodes per CPU
+second for the same 8 random controllers (N(0, 2^2)) at h = 0 and 0.2, and
+the ratio. Run:
 ``python benchmarks/bench_hexapod.py [--repeat 3] [--out docs/hexapod_bench.md]``.
 """
 
@@ -146,16 +154,43 @@ def bench_task(name: str, params: dict, theta: np.ndarray, repeat: int) -> list[
     return rows
 
 
+def bench_rescue_old_new(repeat: int) -> list[tuple]:
+    """Episode throughput of the pre-issue-11 rescue model and the current one."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from _legacy_rescue import LegacyRescue
+
+    thetas = np.random.default_rng(0).normal(0.0, 2.0, (8, 156))
+    rows = []
+    for h in (0.0, 0.2):
+        old, new = LegacyRescue(h), tasks.get("hexapod-rescue", wall_height=h)
+        fns = {
+            "old": lambda t=old: [t.evaluate(x) for x in thetas],
+            "new": lambda t=new: [t.evaluate(x, seed=i) for i, x in enumerate(thetas)],
+        }
+        cpu = {k: np.inf for k in fns}
+        for _ in range(repeat):
+            for k, fn in fns.items():
+                cpu[k] = min(cpu[k], timed(fn)[1])
+        eps = {k: len(thetas) / cpu[k] for k in fns}
+        steps = {"old": old.horizon * old.n_substeps, "new": new.horizon * new.n_substeps}
+        for k, label in (("old", "old model (before issue 11)"), ("new", "new model")):
+            rows.append((f"h = {h:g}", label, eps[k], eps[k] * steps[k], eps[k] / eps["old"]))
+    # everything but the physics (mj_step a no-op), in % of a new episode
+    pct = 100 * python_overhead(new, thetas[0], repeat) * eps["new"]
+    label = f"new: controller, servo kernel, noise ({pct:.1f} %)"
+    rows.append((f"h = {h:g}", label, *[np.nan] * 3))
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", help="write the markdown table here too")
     args = ap.parse_args()
-    rng = np.random.default_rng(0)
-    cases = [
-        ("hexapod-locomotion", {}, handset_cpg_theta()),
-        ("hexapod-rescue", {"wall_height": 0.2}, rng.normal(0, 2, 156)),
-    ]
+    cases = [("hexapod-locomotion", {}, handset_cpg_theta())]
     rows = []
     for name, params, theta in cases:
         rows += bench_task(name, params, theta, args.repeat)
@@ -175,6 +210,14 @@ def main() -> None:
         f"| {a} | {b} | {cell(w, ',.0f')} | {cell(c, ',.0f')} | {cell(r, '.2f')} "
         f"| {cell(sp, '.2f')} | {cell(u, '.2f')} |\n"
         for a, b, w, c, r, sp, u in rows
+    )
+    table += (
+        "\nhexapod-rescue, old model vs new, 8 random controllers, CPU time\n\n"
+        "| wall | model | episodes/s (CPU) | physics steps/s (CPU) | speed-up (episodes) |\n"
+        "|---|---|---:|---:|---:|\n"
+    ) + "".join(
+        f"| {a} | {b} | {cell(e, '.2f')} | {cell(st, ',.0f')} | {cell(r, '.2f')} |\n"
+        for a, b, e, st, r in bench_rescue_old_new(args.repeat)
     )
     print(table)
     if args.out:

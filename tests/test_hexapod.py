@@ -82,17 +82,18 @@ def test_locomotion_counts(loco):
 
 def test_rescue_counts_and_geometry(rescue0):
     m = rescue0.model
-    assert m.nu == 12 and m.nsensor == 12 and len(rescue0.sensor_names) == 12
+    assert m.nsensor == 12 and len(rescue0.sensor_names) == 12
     hinges = set(_hinges(m))
-    active = set(m.actuator_trnid[:, 0])
+    # actuators 0..11: the controlled hip servos; the rest drive the passive
+    # joints as LpzRobots' springs and ankle servos do (no control input)
+    active = set(m.actuator_trnid[:12, 0])
     passive = hinges - active
     assert len(active) == 12 and len(passive) == 16
+    assert set(m.actuator_trnid[12:, 0]) == passive
     names = sorted(m.joint(j).name for j in passive)
     assert sum(n.endswith("_knee") for n in names) == 6
     assert sum(n.endswith("_ankle") for n in names) == 6
     assert sum(n.startswith("w") for n in names) == 4
-    assert all(m.jnt_stiffness[j] > 0 for j in passive)  # springs
-    assert all(m.jnt_stiffness[j] == 0 for j in active)
 
     def seg_len(name):  # capsule: fromto length = 2 * half-length
         return 2 * m.geom_size[m.geom(name).id, 1]
@@ -102,9 +103,10 @@ def test_rescue_counts_and_geometry(rescue0):
         lower = seg_len(f"{leg}_tibia") + seg_len(f"{leg}_tarsus")
         assert lower == pytest.approx(0.45 * factor)  # paper: lower leg 0.45 m
         assert seg_len(f"{leg}_coxa") == pytest.approx(0.30 * factor)
-    # LpzRobots total mass 1 kg = trunk 0.7 + 12 x 0.025 (legs); tarsi and
-    # whisker segments add legmass / 10 each
-    assert mujoco.mj_getTotalmass(m) == pytest.approx(1.0 + 10 * 0.0025)
+    # LpzRobots total mass 1 kg = trunk 0.5 + 12 x 0.5 / 12 (legs,
+    # simulations/hexapod/main.cpp percentageBodyMass 0.5); tarsi and whisker
+    # segments add legmass / 10 each
+    assert mujoco.mj_getTotalmass(m) == pytest.approx(1.0 + 10 * 0.5 / 12 / 10)
 
 
 def _foot(model, data, leg):
@@ -149,9 +151,13 @@ def test_zero_controller_stands(loco, rescue2):
         # 0.15 / 0.0625 m), hardly moves, and the feet carry it
         assert ep.info["torso_z"] > z_min
         assert np.hypot(*ep.info["xy"]) < 0.3
-        d = task_short._local.data
+        sim = getattr(task_short._local, "sim", None)  # rescue: (model copy, data)
+        d = task_short._local.data if sim is None else sim[1]
         up = d.xmat[task_short._torso].reshape(3, 3)[:, 2]
-        assert up[2] > 0.99
+        # the rescue robot's velocity servos have no torque at their set
+        # point (LpzRobots' TwoAxisServoVel), so its legs sag: measured a
+        # 30 deg nose-down pitch (up_z 0.87), the trunk's front on the floor
+        assert up[2] > (0.99 if task is loco else 0.8)
     ep = type(loco)(horizon=50).evaluate(np.zeros(32))
     assert (ep.sensors[-1, 12:] == 1.0).all()  # all six feet on the ground
 
@@ -248,10 +254,10 @@ def test_trap_walls(rescue0, rescue2):
     r2 = np.array([ep.r_ex for ep in eps2])
     for ep in eps0 + eps2:  # R_ex = max(0, |xy| - r)
         assert ep.r_ex == pytest.approx(max(0.0, math.hypot(*ep.info["xy"]) - 1.5))
-    # measured with mujoco 4.0.1: 6 of 24 escape at h = 0, 1 of 24 at h = 0.2
-    assert np.count_nonzero(r0 > 0) >= 3  # without walls, escape is possible
-    assert np.count_nonzero(r2 > 0) <= 2  # high walls: random policies rarely escape
-    assert np.count_nonzero(r2 > 0) < np.count_nonzero(r0 > 0)
+    # measured with mujoco 4.1.0 (LpzRobots simulations/hexapod/main.cpp
+    # configuration): 13 of 24 escape at h = 0, 7 of 24 at h = 0.2
+    assert np.count_nonzero(r0 > 0) >= 6  # without walls, escape is easy
+    assert np.count_nonzero(r2 > 0) <= np.count_nonzero(r0 > 0) - 3  # walls hold some back
     # the walls stop the robot: nobody gets farther with walls than the
     # farthest episode without (same controllers, same start)
     assert r2.max() <= r0.max() + 1e-9
@@ -392,11 +398,13 @@ def test_rollout_reference_matches_fast_loop(name):
     task = tasks.get(name, horizon=80, start_noise=0.02)
     theta = np.random.default_rng(5).normal(0, 2, task.n_params)
     ep = task.evaluate(theta, seed=3)
-    angles = [d.qpos[task._qadr].copy() for d in task.rollout(theta, seed=3)]
-    np.testing.assert_allclose(np.array(angles), ep.sensors[:, :12], rtol=0, atol=1e-9)
-    np.testing.assert_allclose(
-        task._local.data.qpos[:2], ep.info["xy"], rtol=0, atol=0
-    )  # evaluate's own data ends where it says
+    angles = np.array([d.qpos[task._qadr].copy() for d in task.rollout(theta, seed=3)])
+    if name == "hexapod-rescue":  # its sensors carry the seeded sensor noise
+        angles += task.sensor_noise_sequence(3)[1:] * task._half
+    np.testing.assert_allclose(angles, ep.sensors[:, :12], rtol=0, atol=1e-9)
+    sim = getattr(task._local, "sim", None)  # rescue: (model copy, data)
+    d = task._local.data if sim is None else sim[1]
+    np.testing.assert_allclose(d.qpos[:2], ep.info["xy"], rtol=0, atol=0)  # evaluate's own data
 
 
 def test_sensors_within_ranges(loco):

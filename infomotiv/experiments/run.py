@@ -214,7 +214,8 @@ def run(
         where it takes one, ``scale = task.reward_scale``, plus ``combiner_params``.
     gamma : the IRF's weight gamma (the paper: 0 to 5 %, i.e. 0 to 0.05).
     batches : number of learning batches; default the task's ``paper_batches``
-        (cart-pole: 10000).
+        (cart-pole: 10000); required where that is None (e.g. a hexapod-rescue
+        wall height other than 0, 0.1, 0.2).
     seed : seeds the learner (and the tasks' start perturbation seeds).
     out : directory; if given, the record is written there (atomically, as
         ``<run_id>.npz`` + ``.json``) every ``save_every`` batches and at the end.
@@ -246,7 +247,11 @@ def run(
     the_task = tasks.get(task, **task_params)
     task_name = task if isinstance(task, str) else (the_task.name or type(the_task).__name__)
     if batches is None:
-        batches = getattr(the_task, "paper_batches", None) or PAPER_BATCHES
+        batches = getattr(the_task, "paper_batches", PAPER_BATCHES)
+        if batches is None:  # e.g. a wall height the paper did not run
+            raise ValueError(
+                f"task {task_name!r} with {task_params} has no paper batch count: pass batches"
+            )
     batches = check_int(batches, "batches", minimum=1)
     lp = dict(getattr(the_task, "paper_pgpe", PAPER_PGPE)) if learner == "pgpe" else {}
     lp.update(learner_params)

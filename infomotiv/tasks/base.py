@@ -67,8 +67,9 @@ class Task(ParamsMixin, abc.ABC):
     paper_pgpe : dict
         PGPE parameters (default: the cart-pole's alpha 0.1, sigma_init 5,
         m_init -inf, 2 rollouts).
-    paper_batches : int
-        Number of learning batches (default 10000).
+    paper_batches : int or None
+        Number of learning batches (default 10000); None where the paper ran
+        no such set-up (then :func:`~infomotiv.experiments.run` needs ``batches``).
     """
 
     irf_estimator: tuple[str, dict[str, Any]] = ("binned", {"bins": 30})

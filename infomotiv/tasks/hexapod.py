@@ -20,6 +20,7 @@ work per control step is a handful of numpy calls on preallocated buffers.
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 import threading
@@ -31,6 +32,7 @@ import mujoco
 import numpy as np
 
 from .._validation import check_int, check_real
+from . import _hexapod_kernels as hk
 from . import hexapod_models as hm
 from .base import Episode, Task
 
@@ -77,8 +79,9 @@ class _HexapodTask(Task):
         self.n_substeps = int(round(control_dt / self.timestep))
         if not math.isclose(self.n_substeps * self.timestep, control_dt, rel_tol=1e-9):
             raise ValueError("control_dt must be a multiple of the physics timestep")
-        # the 12 actuated joints, in actuator order
-        self._act_joints = np.array([m.actuator_trnid[i, 0] for i in range(m.nu)])
+        # the 12 controlled servos are actuators 0..11 (further actuators, as
+        # the rescue robot's passive springs, need no control input)
+        self._act_joints = np.array([m.actuator_trnid[i, 0] for i in range(12)])
         self._qadr = np.ascontiguousarray(m.jnt_qposadr[self._act_joints], dtype=np.int64)
         rng = m.jnt_range[self._act_joints]
         self.joint_ranges = np.ascontiguousarray(rng, dtype=np.float64)
@@ -92,7 +95,7 @@ class _HexapodTask(Task):
         self._ramp = bool(m.na)
         if self._ramp and not np.array_equal(m.actuator_actadr, np.arange(m.nu)):
             raise RuntimeError("intvelocity servos must own act[0:nu] in actuator order")
-        self._vmax_servo = m.actuator_ctrlrange[:, 1].copy()
+        self._vmax_servo = m.actuator_ctrlrange[:12, 1].copy()
         self._local = threading.local()
         # R_ex scale: the fastest the torso can move for T control steps.
         self.reward_scale = float(self._v_max * self.horizon * self.control_dt)
@@ -418,24 +421,33 @@ class HexapodLocomotion(_HexapodTask):
 class HexapodRescue(_HexapodTask):
     """Task "hexapod-rescue": the LpzRobots hexapod escapes from a trap.
 
-    12 active hip joints (position servos: input the desired next angle,
-    output the measured one) and 16 passive spring DoF (knee and ankle per
-    leg, two per whisker), hind legs 10 % longer, lower leg 0.45 m; a square
-    trap of inner half-side ``trap_radius`` whose walls are ``wall_height``
-    high. Control every 0.02 s, so T = 1250 steps = 25 s.
+    One LpzRobots configuration, the hexapod simulation
+    ``ode_robots/simulations/hexapod/main.cpp`` (lpzrobots @7e1ef15e; numbers and
+    sources in :data:`hexapod_models.RESCUE`): 12 active hip DoF driven by
+    LpzRobots' velocity servos (``TwoAxisServoVel``: each 0.01 s physics step
+    the joint is driven at v = 15 e, |v| <= |e| / dt, with a torque bound
+    1.5 tanh(|e| / limit), e the set-point error) and 16 passive DoF (knee
+    springs, ankle servos held at 0, two spring joints per whisker), hind legs
+    10 % longer, lower leg 0.45 m, gravity 6 m/s^2; a square trap of inner
+    half-side ``trap_radius`` whose walls are ``wall_height`` high. Control
+    every 0.02 s, so T = 1250 steps = 25 s.
 
-    Controller (paper): a_{t+1} = tanh(W s_t + v), s_t the 12 joint angles
-    normalised to [-1, 1] by the joint ranges (as LpzRobots' servos report
-    them), a_{t+1} mapped onto the joint ranges as the next targets.
+    Controller (paper): a_{t+1} = tanh(W s_t + v), s_t the 12 hip angles
+    scaled to [-1, 1] by the servos' set-point ranges (+-0.9 rad up/down,
+    +-1.3 rad front/back; the joint stops are 1.3 x wider, so s_t can reach
+    +-1.3) plus sensor noise, a_{t+1} the servos' next set points.
     ``theta`` = [W row-major (12 x 12, W[i, j]: sensor j -> motor i); v (12)],
-    156 parameters. Sensors (recorded, radians): the 12 joint angles.
+    156 parameters. Sensors (recorded, radians): the 12 hip angles as the
+    controller sees them (with the noise).
+
+    Sensor noise as in LpzRobots' ``One2OneWiring(new ColorUniformNoise(0.1))``:
+    n_t = 0.9 n_{t-1} + sqrt(0.1) ``sensor_noise`` U(-1, 1), per sensor, added
+    to s_t; drawn from ``numpy.random.default_rng([1, seed])``, so an episode
+    is deterministic given theta and seed. ``sensor_noise=0`` switches it off.
 
     R_ex = max(0, sqrt(x_T^2 + y_T^2) - r), r = ``trap_radius``.
-    ``reward_scale`` = 3 m/s x T x 0.02 s (75 m at T = 1250), a nominal bound:
-    LpzRobots' hip servos have no useful speed cap (joints reach ~20 rad/s),
-    and the fastest runs PGPE found here (reduced-scale runs, h = 0) covered
-    up to 60 m in 25 s, i.e. 2.4 m/s (the paper's "fast" threshold was
-    R_ex = 20 m).
+    ``reward_scale`` = 3 m/s x T x 0.02 s (75 m at T = 1250), a nominal bound
+    (the paper's "fast" threshold was R_ex = 20 m).
 
     Parameters
     ----------
@@ -446,13 +458,21 @@ class HexapodRescue(_HexapodTask):
     trap_radius : float
         r in m (default :data:`hexapod_models.RESCUE` ``["trap_radius"]`` = 1.5).
     start_noise : float
-        As for the locomotion task.
+        Std (rad) of a seeded perturbation of the initial hip angles.
+    sensor_noise : float
+        Strength of the coloured sensor noise, in units of the scaled sensors
+        (default 0.05, LpzRobots' ``noise`` in ``main.cpp``).
+    big_box : bool
+        Add LpzRobots' ``useBigBox`` (off in the source configuration): a
+        2 x 1 x 1 m box on the trunk, drawn half-transparent, colliding with
+        floor and walls.
     """
 
     name = "hexapod-rescue"
     n_params = 156
     #: the paper's PGPE settings (section "Hexapod self-rescue"); its batch
-    #: counts were 5000 / 7000 / 35000 for h = 0 / 0.1 / 0.2 (:attr:`paper_batches`)
+    #: counts were 5000 / 7000 / 35000 for h = 0 / 0.1 / 0.2 (:attr:`paper_batches`,
+    #: None for any other wall height)
     paper_pgpe = {"sigma_init": 2.0, "alpha": 0.5, "alpha_sigma": 0.05, "rollouts": 1}
     irf_estimator = ("pairwise", {"pairs": 20, "bins": 10})
     _v_max = 3.0
@@ -463,14 +483,38 @@ class HexapodRescue(_HexapodTask):
         horizon: int = 1250,
         trap_radius: float = hm.RESCUE["trap_radius"],
         start_noise: float = 0.0,
+        sensor_noise: float = hm.RESCUE["sensor_noise"],
+        big_box: bool = False,
     ) -> None:
         self.wall_height = check_real(wall_height, "wall_height", minimum=0.0, maximum=1.0)
         self.trap_radius = check_real(trap_radius, "trap_radius", minimum=1.0, maximum=50.0)
-        xml = hm.rescue_xml(self.wall_height, self.trap_radius)
-        self._build(xml, hm.RESCUE["control_dt"], horizon, start_noise)
+        self.sensor_noise = check_real(sensor_noise, "sensor_noise", minimum=0.0, maximum=1.0)
+        if not isinstance(big_box, bool | np.bool_):
+            raise TypeError(f"big_box must be True or False, got {big_box!r}")
+        self.big_box = bool(big_box)
+        c = hm.RESCUE
+        xml = hm.rescue_xml(self.wall_height, self.trap_radius, self.big_box)
+        self._build(xml, c["control_dt"], horizon, start_noise)
         self.paper_batches = {0.0: 5000, 0.1: 7000, 0.2: 35000}.get(self.wall_height)
         self.sensor_names = tuple(f"{leg}_{j}" for leg in hm.LEGS for j in ("ud", "fb"))
-        self.sensor_ranges = self.joint_ranges.copy()
+        # set points and scaled sensors span the servo ranges; the joints'
+        # stops (MuJoCo's joint range) are stop_factor wider
+        lim = np.tile([c["hip_ud_limit"], c["hip_fb_limit"]], 6)
+        self.joint_ranges = np.column_stack([-lim, lim])
+        self._mid = np.zeros(12)
+        self._half = lim.copy()
+        self.sensor_ranges = c["stop_factor"] * self.joint_ranges
+        m = self.model
+        ankles = [m.joint(f"{leg}_ankle").id for leg in hm.LEGS]
+        self._servo_qadr = np.concatenate(
+            [self._qadr, np.asarray(m.jnt_qposadr[ankles], dtype=np.int64)]
+        )
+        servo = np.zeros((6, 18))  # rows: hk.HALF, GAIN, POWER, DAMP, TARGET, PRE
+        servo[hk.HALF] = np.concatenate([lim, np.full(6, c["ankle_limit"])])
+        servo[hk.GAIN] = [c["hip_gain"]] * 12 + [c["ankle_gain"]] * 6
+        servo[hk.POWER] = [c["hip_power"]] * 12 + [c["ankle_power"]] * 6
+        servo[hk.DAMP] = [c["hip_damp"]] * 12 + [c["ankle_damp"]] * 6
+        self._servo = servo
 
     def _controller(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         W = theta[:144].reshape(12, 12)
@@ -483,3 +527,86 @@ class HexapodRescue(_HexapodTask):
 
     def _r_ex(self, xy: np.ndarray) -> float:
         return max(0.0, float(math.hypot(xy[0], xy[1])) - self.trap_radius)
+
+    # -- episodes -------------------------------------------------------------
+    def _sim(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
+        """A model copy and MjData per thread: the servos' torque bounds live
+        in the model (``actuator_forcerange``) and change every physics step."""
+        sim = getattr(self._local, "sim", None)
+        if sim is None:
+            m = copy.copy(self.model)
+            sim = self._local.sim = (m, mujoco.MjData(m))
+        else:
+            mujoco.mj_resetData(*sim)
+        return sim
+
+    def sensor_noise_sequence(self, seed: int) -> np.ndarray:
+        """The episode's coloured noise n_0..n_T (T + 1, 12), in scaled-sensor units."""
+        from scipy.signal import lfilter
+
+        T = self.horizon
+        if self.sensor_noise == 0:
+            return np.zeros((T + 1, 12))
+        tau = hm.RESCUE["noise_tau"]
+        u = np.random.default_rng([1, seed]).uniform(-1.0, 1.0, size=(T + 1, 12))
+        # n_t = (1 - tau) n_{t-1} + sqrt(tau) strength u_t, n_{-1} = 0
+        return lfilter([math.sqrt(tau) * self.sensor_noise], [1.0, tau - 1.0], u, axis=0)
+
+    def _trajectory(
+        self, theta: np.ndarray, seed: int, m: mujoco.MjModel, d: mujoco.MjData, rec: np.ndarray
+    ) -> Iterator[None]:
+        """The episode loop: yields after each control step, fills ``rec``."""
+        qadr = self._qadr
+        if self.start_noise > 0:
+            rng = np.random.default_rng(seed)
+            q0 = d.qpos[qadr] + rng.normal(0.0, self.start_noise, size=12)
+            lo, hi = self.sensor_ranges.T
+            d.qpos[qadr] = np.clip(q0, lo, hi)
+        mujoco.mj_forward(m, d)
+        noise = self.sensor_noise_sequence(seed) * self._half  # radians
+        M, b, a0 = self._controller(theta)
+        z = np.empty(24)  # [neurons; observed angles]
+        z[:12] = a0
+        servo = self._servo.copy()  # per episode: the kernel keeps set points in it
+        args = (self._servo_qadr, M, b, z, noise, rec, servo, self.timestep, d.ctrl,
+                m.actuator_forcerange)  # fmt: skip
+        qpos, T, nsub = d.qpos, self.horizon, self.n_substeps
+        kernel, step = hk.rescue_substep, mujoco.mj_step
+        for t in range(T):
+            kernel(True, t, T, qpos, *args)
+            step(m, d)
+            for _ in range(nsub - 1):
+                kernel(False, t, T, qpos, *args)
+                step(m, d)
+            yield
+        kernel(True, T, T, qpos, *args)  # the last observation, rec[T - 1]
+
+    def _episode(self, theta: np.ndarray, seed: int) -> Episode:
+        m, d = self._sim()
+        rec = np.empty((self.horizon, 12))
+        for _ in self._trajectory(theta, seed, m, d, rec):
+            pass
+        self._check_stable(d)
+        pos = d.qpos[self._root : self._root + 3]
+        xy = np.array(pos[:2])
+        return Episode(
+            r_ex=self._r_ex(xy),
+            sensors=rec,
+            info={"xy": xy, "torso_z": float(pos[2]), "time": float(d.time)},
+        )
+
+    def rollout(self, theta: Any, seed: int = 0) -> Iterator[mujoco.MjData]:
+        """The episode of :meth:`evaluate` step by step (same trajectory).
+
+        Yields the generator's own MjData after each of the ``horizon``
+        control steps (its model: a copy of :attr:`model` with the servos'
+        current torque bounds).
+        """
+        theta = self.check_theta(theta)
+        seed = check_int(seed, "seed", minimum=0)
+        m = copy.copy(self.model)
+        d = mujoco.MjData(m)
+        rec = np.empty((self.horizon, 12))
+        for _ in self._trajectory(theta, seed, m, d, rec):
+            yield d
+        self._check_stable(d)

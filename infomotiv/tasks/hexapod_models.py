@@ -10,12 +10,14 @@ Two robots (Zahedi, Martius & Ay 2013, sections "Hexapod locomotion" and
   stored commit 382f417; its ply meshes are replaced by capsules through the
   joint positions of that file).
 * :func:`rescue_xml` -- the LpzRobots ``Hexapod`` of the self-rescue
-  experiment: 12 active hip DoF (universal joint: up/down and front/back) and
-  16 passive spring DoF (knee and ankle per leg, two joints per whisker), in a
-  square trap whose walls are ``wall_height`` high. Numbers from
-  ``ode_robots/robots/hexapod.{h,cpp}`` (github:georgmartius/lpzrobots @7e1ef15e,
-  ``getDefaultConf`` and ``create``), collected in
-  ``shared/reference/tasks.md`` section 2a.
+  experiment: 12 active hip DoF (universal joint: up/down and front/back,
+  LpzRobots' velocity servos) and 16 passive DoF (knee springs, ankle servos
+  held at 0, two spring joints per whisker), in a square trap whose walls are
+  ``wall_height`` high. All physics from ONE LpzRobots configuration, the
+  hexapod simulation ``ode_robots/simulations/hexapod/main.cpp``
+  (github:georgmartius/lpzrobots @7e1ef15e) on top of
+  ``Hexapod::getDefaultConf`` (``ode_robots/robots/hexapod.{h,cpp}``) and
+  OdeConfig's defaults; geometry as ``Hexapod::create`` builds it.
 
 Every number is a module constant below with its source; a constant marked
 "chosen" is not in the sources (the paper and the simulators' files do not say)
@@ -240,77 +242,126 @@ def locomotion_xml() -> str:
 
 
 # ----------------------------------------------------------------------------
-# LpzRobots hexapod (self-rescue), getDefaultConf() with size = 1 unless noted.
-_L = 0.6  # legLength
-_H = 1.0 / 8.0  # height (times size)
-_W = 1.0 / 3.0  # width
-_LEGMASS = (1 - 0.7) * 1.0 / (6 * 2)  # (1 - percentageBodyMass) mass / (legNumber 2)
+# LpzRobots hexapod (self-rescue): ONE configuration, the hexapod simulation
+# ode_robots/simulations/hexapod/main.cpp (ThisSim::start) of
+# github:georgmartius/lpzrobots @7e1ef15e, on top of Hexapod::getDefaultConf()
+# (ode_robots/robots/hexapod.h) and OdeConfig's defaults (ode_robots/odeconfig.cpp).
+# "main.cpp:N" below is a line of that file, "hexapod.h:N" / "hexapod.cpp:N"
+# of the robot. Geometry (size 1) as built by Hexapod::create().
+_MAIN = "simulations/hexapod/main.cpp"
+_L = 0.6  # hexapod.h:128 legLength
+_H = 1.0 / 8.0  # hexapod.h:126 height (times size 1)
+_W = 1.0 / 3.0  # hexapod.h:125 width
+_PBM = 0.5  # main.cpp:130 percentageBodyMass (default 0.7)
+_MASS = 1.0  # hexapod.h:130 mass
+_LEGMASS = (1 - _PBM) * _MASS / (6 * 2)  # hexapod.cpp:84 legmass = 0.0417 kg
+
 RESCUE = {
-    # odeconfig.cpp simstepsize 0.01; here 0.005 (chosen: two MuJoCo steps per
-    # ODE step keep the 2.5 g tarsi stable under the stiff hip servos).
-    "timestep": 0.005,
-    # simulations/hexapod/main.cpp controlinterval 2 x 0.01 s = 0.02 s per
-    # control step, so T = 1250 steps = 25 s as in the paper.
+    "config": f"lpzrobots@7e1ef15e ode_robots/{_MAIN}",
+    # odeconfig.cpp:40 simstepsize 0.01 (main.cpp does not change it).
+    "timestep": 0.01,
+    # main.cpp:81 controlinterval 2: the controller runs every 2 physics steps,
+    # 0.02 s, so the paper's T = 1250 steps are 25 s.
     "control_dt": 0.02,
-    # simulations/hexapod/main.cpp sets gravity -6 (odeconfig.cpp default
-    # -9.81; the paper is silent): with 9.81 the 1 N m hip servos cannot carry
-    # the trunk on a tripod (3.3 N per leg x 0.3 m coxa = their full torque).
+    # main.cpp:83 gravity -6.
     "gravity": 6.0,
-    # trunk Box(size, width, height) = 1 x 1/3 x 1/8 m, mass = mass * pBM = 0.7 kg,
-    # at z = legLength.
+    # main.cpp:80 noise 0.05 (global noise strength, odeconfig.cpp:33 default
+    # 0.1) with main.cpp:215 One2OneWiring(new ColorUniformNoise(0.1)): every
+    # control step n <- n + sqrt(tau) U(-1, 1) strength - tau n, tau = 0.1,
+    # added to the [-1, 1]-scaled sensors (selforg/utils/noisegenerator.h
+    # ColorUniformNoise::add, selforg/wirings/one2onewiring.cpp).
+    "sensor_noise": 0.05,
+    "noise_tau": 0.1,
+    # trunk Box(size, width, height) = 1 x 1/3 x 1/8 m (hexapod.cpp:272),
+    # mass mass * percentageBodyMass = 0.5 kg (hexapod.cpp:275), at z = legLength.
     "trunk": (1.0, _W, _H),
-    "trunk_mass": 1.0 * 0.7,
+    "trunk_mass": _MASS * _PBM,
     "trunk_z": _L,
     "leg_length": _L,
-    # paper: "the hind legs are 10 % larger" -> backLegFactor = 1.1 (n < 2 in
-    # LpzRobots are the hind pair).
+    # paper: "the hind legs are 10 % larger" -> backLegFactor 1.1 (hexapod.cpp:
+    # 399-400, n < 2 are the hind pair); LpzRobots' default and main.cpp keep 1.0.
     "back_leg_factor": 1.1,
-    "leg_mass": _LEGMASS,  # 0.025 kg per coxa and per tibia
-    # legdist = size 0.9 / (legNumber/2 - 1); x = -size/2.2 + k legdist;
-    # y = -+width/2; z = legLength - height/3.
+    "leg_mass": _LEGMASS,  # per coxa and per tibia (hexapod.cpp:417, 455)
+    # hexapod.cpp:395-411: legdist = size 0.9 / (legNumber/2 - 1);
+    # x = -size/2.2 + k legdist; y = -+width/2; z = legLength - height/3.
     "leg_x": tuple(-1.0 / 2.2 + k * 0.9 / 2 for k in range(3)),  # hind, middle, front
     "hip_z": _L - _H / 3,
-    # legSpreading pi/12: hind legs turned back, front legs forward.
+    # hexapod.h:139 legSpreading pi/12: hind legs turned back, front forward.
     "leg_spreading": math.pi / 12,
-    # coxa Capsule(len/15, len/2); tibia Capsule(len/16, len/2) bent by 1.5 rad.
+    # hexapod.cpp:402-405, 456: coxa Capsule(len/15, len/2); tibia
+    # Capsule(len/16, len/2) bent by 1.5 rad.
     "tibia_bend": 1.5,
-    # tarsus: Capsule(rad2/2, len2/2), mass legmass/10, angled back by pi/12;
-    # numTarsusSections = 1 as in simulations/hexapod/main.cpp, so that the
-    # lower leg (tibia + tarsus) is 0.30 + 0.15 = 0.45 m as the paper says.
+    # hexapod.cpp:498-505 tarsus Capsule(rad2/2, len2/2), mass legmass/10,
+    # angled back by pi/12; main.cpp:133 numTarsusSections 1, so the lower leg
+    # (tibia + tarsus) is 0.30 + 0.15 = 0.45 m as the paper says.
     "tarsus_angle": math.pi / 12,
-    # hip: coxaJointLimitV = pi/8 (up/down), coxaJointLimitH = pi/4 (front/back).
-    "hip_ud_limit": math.pi / 8,
-    "hip_fb_limit": math.pi / 4,
-    # TwoAxisServoVel: v_des = (maxVel/2) (q_target - q) with coxaSpeed 30 ->
-    # 15 1/s, torque bounded by coxaPower = 1 N m. Position actuator with
-    # kp / kv = 15 1/s and forcerange +-1 (kv chosen).
-    "hip_power": 1.0,
+    # hip servo limits main.cpp:127 coxaJointLimitV 0.9 (up/down) and
+    # main.cpp:128 coxaJointLimitH 1.3 (front/back): the servo's set-point
+    # range [-limit, limit]; the joint stops sit at 1.3 x limit
+    # (TwoAxisServo::setMinMax1/2 with jointLimit 1.3, twoaxisservo.h).
+    "hip_ud_limit": 0.9,
+    "hip_fb_limit": 1.3,
+    "stop_factor": 1.3,
+    # TwoAxisServoVel (twoaxisservo.cpp:111-173, created hexapod.cpp:443, set
+    # hexapod.cpp:691-699): each physics step, velocity set point
+    # v = KP e (KP = coxaSpeed / 2, hexapod.h:136 coxaSpeed 30, so 15 1/s),
+    # |v| <= |e| / dt (pid.cpp:138 stepVelocity), reached by an ODE angular
+    # motor with torque bound power tanh(2 |e| / (max - min) + damp),
+    # main.cpp:125 coxaPower 1.5, hexapod.h:135 coxaDamping 0.
+    "hip_power": 1.5,
     "hip_gain": 15.0,
-    "hip_kv": 0.5,
-    # knee: HingeServo held at 0 by a ConstantMotor: spring tebiaPower = 1.2 N m
-    # per rad, damping tebiaPower * tebiaDamping(0.01); range +-tebiaJointLimit
-    # = +-pi/4, ODE stops at 1.3 x range.
-    "knee_stiffness": 1.2,
-    "knee_damping": 1.2 * 0.01,
-    "knee_limit": 1.3 * math.pi / 4,
-    # ankle: OneAxisServoVel held at 0, v_des = 10 (0 - q), torque <= 1.2 N m:
-    # a spring 1.2 N m/rad with damping 1.2 / 10 (time constant 0.1 s).
-    "ankle_stiffness": 1.2,
-    "ankle_damping": 0.12,
-    "ankle_limit": 1.3 * math.pi / 4,
-    # whiskers: at (size/2 + L/30, +-width/4, L + height/5), seg1 Capsule(L/30,
-    # L/2), hinge about x, spring 0.1, damping 0.1*0.01, range +-pi/6; seg2
-    # Capsule(L/60, L/2), bent pi/10, hinge about y, spring 0.05; masses
-    # legmass/10. Pointing forward, pi/10 up, spread pi/10 sideways.
+    "hip_damp": 0.0,
+    # knee: HingeServo (OneAxisServo, PID) held at 0 by a ConstantMotor
+    # (hexapod.cpp:474-483, 700-704): torque KP (-q - KD qdot) clipped to +-KP
+    # (oneaxisservo.cpp:45-61, pid.cpp:67-90) with KP = main.cpp:126
+    # tebiaPower 0.8 and KD = hexapod.h:146 tebiaDamping 0.01; set-point range
+    # +-main.cpp:129 tebiaJointLimit 1.8, stops at 1.3 x 1.8.
+    "knee_power": 0.8,
+    "knee_kd": 0.01,
+    "knee_limit": 1.8,
+    # ankle (tarsus): OneAxisServoVel held at 0 (hexapod.cpp:533-537, 705-709):
+    # v = KP (0 - q), KP = maxVel / 2 = 10 (default maxVel 20,
+    # oneaxisservo.h:209), torque bound tebiaPower tanh(|q| / tebiaJointLimit
+    # + tebiaDamping) (oneaxisservo.cpp:104-123); stops at 1.3 x 1.8.
+    "ankle_power": 0.8,
+    "ankle_gain": 10.0,
+    "ankle_damp": 0.01,
+    "ankle_limit": 1.8,
+    # gain (chosen) of the MuJoCo velocity actuator standing in for ODE's
+    # angular motor, a velocity constraint that applies any torque within its
+    # bound: torque = clip(kv (v - qdot), +-bound) with kv large, integrated
+    # implicitly (implicitfast; MuJoCo drops a clamped actuator's derivative).
+    "motor_kv": 5.0,
+    # joint armature (rotor inertia, chosen; none in ODE): keeps the 4 g tarsi
+    # and the whiskers from chattering against the floor at the 0.01 s step.
+    "armature": {"hip": 0.002, "knee": 0.001, "ankle": 0.001, "whisker": 0.0005},
+    # whiskers (hexapod.cpp:608-657): at (size/2 + L/30, +-width/4, L + height/5),
+    # seg1 Capsule(L/30, L/2), hinge about x, HingeServo KP 0.1, KD 0.01,
+    # range +-pi/6 (stops 1.3 x); seg2 Capsule(L/60, L/2), bent pi/10, hinge
+    # about y, KP 0.05; masses legmass/10; hexapod.h:154 whiskerSpread pi/10.
     "whisker_spread": math.pi / 10,
-    "whisker_stiffness": (0.1, 0.05),
-    "whisker_damping": (0.1 * 0.01, 0.05 * 0.01),
-    "whisker_limit": 1.3 * math.pi / 6,
-    # useBigBox: geom-only box 2 x 1 x 1 (size 2, width*3, size) 1.2 height +
-    # 0.5 above the trunk centre: keeps the robot from ending on its back.
-    "big_box": (2.0, 3 * _W, 1.0),
-    # Playground wall thickness 0.2 m (simulations/hexapod/main.cpp,
-    # Playground(8, 0.2, 1)).
+    "whisker_power": (0.1, 0.05),
+    "whisker_kd": 0.01,
+    "whisker_limit": math.pi / 6,
+    # main.cpp:131 useBigBox false (the getDefaultConf() default true would add
+    # a geom-only 2 x 1 x 1 m box 1.2 height + 0.5 above the trunk,
+    # hexapod.cpp:281-290, colliding with the world but not drawn).
+    "big_box_size": (2.0, 3 * _W, 1.0),
+    # contacts: robot main.cpp:138 substance.toRubber(20) (roughness 3,
+    # hardness 20, elasticity 0.95, slip 0), floor and walls the default
+    # substance toPlastic(0.8) (roughness 0.8, hardness 40, elasticity 0.5,
+    # slip 0.01); osg/substance.cpp getSurfaceParams combines them to
+    # mu = 3 x 0.8 = 2.4, a contact spring kp = 100 h1 h2 / (h1 + h2) = 1333 N/m
+    # and damper kd = 50 ((1-e1) h2 + (1-e2) h1) / (h1 + h2) = 10 N s/m
+    # (as ODE soft ERP/CFM), a friction pyramid (dContactApprox1).
+    "friction": 2.4,
+    "contact_kp": 100 * 20 * 40 / (20 + 40),
+    "contact_kd": 50 * ((1 - 0.95) * 40 + (1 - 0.5) * 20) / (20 + 40),
+    # MuJoCo scales a contact's reference acceleration by the constraint's
+    # inverse mass: kp and kd are divided by the robot's mass per leg
+    # (chosen) to give solref's stiffness (1/s^2) and damping (1/s).
+    "contact_mass": _MASS / 6,
+    # Playground wall thickness 0.2 m (main.cpp:88 Playground(8, 0.2, 1)).
     "wall_thickness": 0.2,
     # trap radius r: half the inner side of the square trap (chosen; the paper
     # shows the trap only in its figure 7B, about twice the robot's length).
@@ -325,14 +376,46 @@ def _tilt(u: np.ndarray, down_angle: float) -> np.ndarray:
     )
 
 
-def rescue_xml(wall_height: float = 0.0, trap_radius: float | None = None) -> str:
+def _rescue_header(c: dict) -> str:
+    # ODE's contacts: friction pyramid (dContactApprox1), soft spring-damper
+    k = c["contact_kp"] / c["contact_mass"]
+    b = c["contact_kd"] / c["contact_mass"]
+    return f"""<mujoco model="hexapod-rescue">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{c["timestep"]:.12g}" gravity="0 0 {-c["gravity"]:.12g}"
+          integrator="implicitfast" cone="pyramidal"/>
+  <visual><global offwidth="1280" offheight="960"/></visual>
+  <default>
+    <geom contype="2" conaffinity="1" condim="3" friction="{c["friction"]:g} 0.005 0.0001"
+          solref="{-k:.6g} {-b:.6g}"/>
+  </default>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1=".35 .4 .45" rgb2=".25 .3 .35"
+             width="256" height="256"/>
+    <material name="grid" texture="grid" texrepeat="4 4" texuniform="true"/>
+    <material name="body" rgba=".75 .55 .25 1"/>
+    <material name="leg" rgba=".3 .5 .8 1"/>
+    <material name="foot" rgba=".2 .2 .2 1"/>
+    <material name="wall" rgba=".7 .3 .3 1"/>
+    <material name="bigbox" rgba=".9 .9 .9 .25"/>
+  </asset>
+"""
+
+
+def rescue_xml(
+    wall_height: float = 0.0, trap_radius: float | None = None, big_box: bool = False
+) -> str:
     """MJCF of the LpzRobots hexapod in a square trap (see :data:`RESCUE`).
 
     Per leg: coxa on a two-hinge hip (``ud``: up/down about the horizontal
     axis across the leg, ``fb``: front/back about the vertical), tibia on a
-    passive spring knee, tarsus on a passive spring ankle; two whiskers with two
-    spring hinges each. Actuators: 12 ``position`` servos (leg order, ``ud``
-    then ``fb``). Sensors: the 12 active joint angles (``jointpos``).
+    passive spring knee, tarsus on a passive servo ankle; two whiskers with two
+    spring hinges each. Actuators, in this order: 12 hip velocity servos (leg
+    order, ``ud`` then ``fb``; ``ctrl`` = velocity set point, the torque bound
+    is set every physics step by the task), 6 ankle velocity servos (likewise),
+    6 knee and 4 whisker springs (``general`` actuators: torque
+    clip(-KP (q + KD qdot), +-KP), no control input). Sensors: the 12 hip
+    joint angles (``jointpos``).
 
     Parameters
     ----------
@@ -341,10 +424,16 @@ def rescue_xml(wall_height: float = 0.0, trap_radius: float | None = None) -> st
     trap_radius : float, optional
         Half the inner side r of the square trap in m (default
         ``RESCUE["trap_radius"]``).
+    big_box : bool
+        Add LpzRobots' ``useBigBox`` box on the trunk (off in the source
+        configuration). Drawn half-transparent, it collides with the floor and
+        walls as in LpzRobots (robot geoms never collide with each other).
     """
     c = RESCUE
     r = c["trap_radius"] if trap_radius is None else float(trap_radius)
-    parts = [_header("hexapod-rescue", c["timestep"], c["gravity"])]
+    sf = c["stop_factor"]
+    arm = c["armature"]
+    parts = [_rescue_header(c)]
     parts.append("  <worldbody>\n" + _floor(100.0))
     if wall_height > 0:
         t = c["wall_thickness"]
@@ -357,16 +446,19 @@ def rescue_xml(wall_height: float = 0.0, trap_radius: float | None = None) -> st
                 (0.0, -r - t / 2, r + t, t / 2),
             )
         ):
+            # one static body per wall: its bounding volume is the wall's, so
+            # the collision broad phase skips the robot's bodies far from it
+            # (walls in the world body share the infinite floor's bound)
             parts.append(
-                f'    <geom name="wall{i}" type="box" pos="{px:g} {py:g} {hh:g}" '
-                f'size="{sx:g} {sy:g} {hh:g}" material="wall" contype="1" conaffinity="2"/>\n'
+                f'    <body name="wall{i}" pos="{px:g} {py:g} {hh:g}">\n'
+                f'      <geom name="wall{i}" type="box" size="{sx:g} {sy:g} {hh:g}" '
+                'material="wall" contype="1" conaffinity="2"/>\n'
+                "    </body>\n"
             )
     tx, tw, th = c["trunk"]
-    # The LpzRobots robot is created with its trunk at z = legLength; the legs
-    # reach below the floor line only through their stops, so we drop it from
-    # the height where its lowest foot just touches (computed below).
     legs_xml = []
     lowest = 0.0
+    m = c["leg_mass"]
     for leg in LEGS:
         side = _SIDE[leg[0]]
         k = _PAIR_X[leg[1]] + 1  # 0 hind, 1 middle, 2 front (LpzRobots n // 2)
@@ -374,42 +466,38 @@ def rescue_xml(wall_height: float = 0.0, trap_radius: float | None = None) -> st
         len1, rad1 = length / 2, length / 15
         len2, rad2 = length / 2, length / 16
         tar_len, tar_rad = len2 / 2, rad2 / 2
-        m = c["leg_mass"]
         hip = np.array([c["leg_x"][k], side * tw / 2, c["hip_z"] - c["trunk_z"]])
         # outward direction, turned back (hind) or forward (front) by the spread
         yaw = side * (math.pi / 2) + side * (k - 1) * c["leg_spreading"]
         u = np.array([math.cos(yaw), math.sin(yaw), 0.0])
-        # hinge axes in world (trunk) frame: fb about z (protraction positive),
-        # ud about the horizontal axis across the leg (lift positive)
+        # hinge axes: fb about z (protraction positive), ud about the
+        # horizontal axis across the leg (lift positive)
         fb_axis = np.array([0.0, 0.0, -side])
-        ud_axis = np.cross(np.array([0.0, 0.0, 1.0]), u) * -1.0  # lift: foot up
-        # the axis a = -(z x u) satisfies a x u = +z-ish: rotating u about a lifts it
+        ud_axis = np.cross(np.array([0.0, 0.0, 1.0]), u) * -1.0
         knee = u * len1
         tdir = _tilt(u, c["tibia_bend"])
         ankle = knee + tdir * len2
         adir = _tilt(u, c["tibia_bend"] - c["tarsus_angle"])
         foot = ankle + adir * tar_len
         lowest = min(lowest, hip[2] + foot[2] - tar_rad)
+        ud, fb = sf * c["hip_ud_limit"], sf * c["hip_fb_limit"]
+        kl, al = sf * c["knee_limit"], sf * c["ankle_limit"]
         legs_xml.append(
             f'      <body name="{leg}_coxa" pos="{_fmt(hip)}">\n'
             f'        <joint name="{leg}_ud" type="hinge" axis="{_fmt(ud_axis)}" '
-            f'range="{-c["hip_ud_limit"]:.12g} {c["hip_ud_limit"]:.12g}" armature="0.002"/>\n'
+            f'range="{-ud:.12g} {ud:.12g}" armature="{arm["hip"]:g}"/>\n'
             f'        <joint name="{leg}_fb" type="hinge" axis="{_fmt(fb_axis)}" '
-            f'range="{-c["hip_fb_limit"]:.12g} {c["hip_fb_limit"]:.12g}" armature="0.002"/>\n'
+            f'range="{-fb:.12g} {fb:.12g}" armature="{arm["hip"]:g}"/>\n'
             f'        <geom name="{leg}_coxa" type="capsule" fromto="0 0 0 {_fmt(knee)}" '
             f'size="{rad1:.12g}" mass="{m:.12g}" material="leg"/>\n'
             f'        <body name="{leg}_tibia" pos="{_fmt(knee)}">\n'
             f'          <joint name="{leg}_knee" type="hinge" axis="{_fmt(ud_axis)}" '
-            f'range="{-c["knee_limit"]:.12g} {c["knee_limit"]:.12g}" '
-            f'stiffness="{c["knee_stiffness"]:g}" damping="{c["knee_damping"]:g}" '
-            'armature="0.001"/>\n'
+            f'range="{-kl:.12g} {kl:.12g}" armature="{arm["knee"]:g}"/>\n'
             f'          <geom name="{leg}_tibia" type="capsule" fromto="0 0 0 '
             f'{_fmt(ankle - knee)}" size="{rad2:.12g}" mass="{m:.12g}" material="leg"/>\n'
             f'          <body name="{leg}_tarsus" pos="{_fmt(ankle - knee)}">\n'
             f'            <joint name="{leg}_ankle" type="hinge" axis="{_fmt(ud_axis)}" '
-            f'range="{-c["ankle_limit"]:.12g} {c["ankle_limit"]:.12g}" '
-            f'stiffness="{c["ankle_stiffness"]:g}" damping="{c["ankle_damping"]:g}" '
-            'armature="0.001"/>\n'
+            f'range="{-al:.12g} {al:.12g}" armature="{arm["ankle"]:g}"/>\n'
             f'            <geom name="{leg}_tarsus" type="capsule" fromto="0 0 0 '
             f'{_fmt(foot - ankle)}" size="{tar_rad:.12g}" mass="{m / 10:.12g}" '
             'material="foot"/>\n'
@@ -423,18 +511,18 @@ def rescue_xml(wall_height: float = 0.0, trap_radius: float | None = None) -> st
         '      <freejoint name="root"/>\n'
         f'      <geom name="torso" type="box" size="{tx / 2:g} {tw / 2:.12g} {th / 2:g}" '
         f'mass="{c["trunk_mass"]:g}" material="body"/>\n'
-    )
-    bx, by, bz = c["big_box"]
-    parts.append(
-        f'      <geom name="big_box" type="box" pos="0 0 {1.2 * th + bz / 2:g}" '
-        f'size="{bx / 2:g} {by / 2:g} {bz / 2:g}" mass="0" group="3" rgba="1 1 1 0.1"/>\n'
         '      <site name="torso" pos="0 0 0" size="0.03"/>\n'
     )
+    if big_box:
+        bx, by, bz = c["big_box_size"]
+        parts.append(
+            f'      <geom name="big_box" type="box" pos="0 0 {1.2 * th + bz / 2:g}" '
+            f'size="{bx / 2:g} {by / 2:g} {bz / 2:g}" mass="0" material="bigbox"/>\n'
+        )
     parts.extend(legs_xml)
-    # whiskers
     L = c["leg_length"]
     l1, t1 = L / 2, L / 30
-    legmass = c["leg_mass"]
+    wl = sf * c["whisker_limit"]
     for name, n in (("wl", 1.0), ("wr", -1.0)):
         mount = np.array([tx / 2 + t1, n * tw / 4, th / 5 + L - c["trunk_z"]])
         pitch = math.pi / 10  # pointing forward, pi/10 up
@@ -453,32 +541,44 @@ def rescue_xml(wall_height: float = 0.0, trap_radius: float | None = None) -> st
                 math.sin(2 * pitch),
             ]
         )
-        ks, kd = c["whisker_stiffness"], c["whisker_damping"]
-        lim = c["whisker_limit"]
         parts.append(
             f'      <body name="{name}1" pos="{_fmt(mount)}">\n'
-            f'        <joint name="{name}1" type="hinge" axis="1 0 0" range="{-lim:.12g} '
-            f'{lim:.12g}" stiffness="{ks[0]:g}" damping="{kd[0]:g}" armature="0.0005"/>\n'
+            f'        <joint name="{name}1" type="hinge" axis="1 0 0" range="{-wl:.12g} '
+            f'{wl:.12g}" armature="{arm["whisker"]:g}"/>\n'
             f'        <geom name="{name}1" type="capsule" fromto="0 0 0 {_fmt(d1 * l1)}" '
-            f'size="{t1:.12g}" mass="{legmass / 10:.12g}" material="foot"/>\n'
+            f'size="{t1:.12g}" mass="{m / 10:.12g}" material="foot"/>\n'
             f'        <body name="{name}2" pos="{_fmt(d1 * l1)}">\n'
-            f'          <joint name="{name}2" type="hinge" axis="0 1 0" range="{-lim:.12g} '
-            f'{lim:.12g}" stiffness="{ks[1]:g}" damping="{kd[1]:g}" armature="0.0005"/>\n'
+            f'          <joint name="{name}2" type="hinge" axis="0 1 0" range="{-wl:.12g} '
+            f'{wl:.12g}" armature="{arm["whisker"]:g}"/>\n'
             f'          <geom name="{name}2" type="capsule" fromto="0 0 0 {_fmt(d2 * l1)}" '
-            f'size="{t1 / 2:.12g}" mass="{legmass / 10:.12g}" material="foot"/>\n'
+            f'size="{t1 / 2:.12g}" mass="{m / 10:.12g}" material="foot"/>\n'
             "        </body>\n"
             "      </body>\n"
         )
     parts.append("    </body>\n  </worldbody>\n  <actuator>\n")
-    kv = c["hip_kv"]
-    kp = kv * c["hip_gain"]
+    kv = c["motor_kv"]
+    hip_bound = c["hip_power"] * math.tanh(1.0 + c["hip_damp"])
     for leg in LEGS:
-        for j, lim in (("ud", c["hip_ud_limit"]), ("fb", c["hip_fb_limit"])):
+        for j in ("ud", "fb"):
             parts.append(
-                f'    <position name="{leg}_{j}" joint="{leg}_{j}" kp="{kp:.12g}" kv="{kv:.12g}" '
-                f'ctrlrange="{-lim:.12g} {lim:.12g}" '
-                f'forcerange="{-c["hip_power"]:g} {c["hip_power"]:g}"/>\n'
+                f'    <velocity name="{leg}_{j}" joint="{leg}_{j}" kv="{kv:g}" '
+                f'forcerange="{-hip_bound:.12g} {hip_bound:.12g}"/>\n'
             )
+    for leg in LEGS:
+        parts.append(
+            f'    <velocity name="{leg}_ankle" joint="{leg}_ankle" kv="{kv:g}" '
+            f'forcerange="{-c["ankle_power"]:g} {c["ankle_power"]:g}"/>\n'
+        )
+    springs = [(f"{leg}_knee", c["knee_power"], c["knee_kd"]) for leg in LEGS]
+    for name in ("wl", "wr"):
+        for s in (1, 2):
+            springs.append((f"{name}{s}", c["whisker_power"][s - 1], c["whisker_kd"]))
+    for joint, kp, kd in springs:
+        # OneAxisServo held at 0: KP (0 - q - KD qdot), clipped to +-KP
+        parts.append(
+            f'    <general name="{joint}" joint="{joint}" gainprm="0" biastype="affine" '
+            f'biasprm="0 {-kp:.12g} {-kp * kd:.12g}" forcerange="{-kp:.12g} {kp:.12g}"/>\n'
+        )
     parts.append("  </actuator>\n  <sensor>\n" + _jointpos_sensors(("ud", "fb")))
     parts.append("  </sensor>\n</mujoco>\n")
     return "".join(parts)
