@@ -178,8 +178,14 @@ def bench_rescue_old_new(repeat: int) -> list[tuple]:
         steps = {"old": old.horizon * old.n_substeps, "new": new.horizon * new.n_substeps}
         for k, label in (("old", "old model (before issue 11)"), ("new", "new model")):
             rows.append((f"h = {h:g}", label, eps[k], eps[k] * steps[k], eps[k] / eps["old"]))
-    # everything but the physics (mj_step a no-op), in % of a new episode
-    pct = 100 * python_overhead(new, thetas[0], repeat) * eps["new"]
+    # everything but the physics (mj_step a no-op), in % of a new episode (CPU)
+    orig = mujoco.mj_step
+    mujoco.mj_step = lambda m, d, nstep=1: None
+    try:
+        rest = min(timed(lambda: new.evaluate(thetas[0]))[1] for _ in range(repeat))
+    finally:
+        mujoco.mj_step = orig
+    pct = 100 * rest * eps["new"]
     label = f"new: controller, servo kernel, noise ({pct:.1f} %)"
     rows.append((f"h = {h:g}", label, *[np.nan] * 3))
     return rows

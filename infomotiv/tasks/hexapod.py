@@ -535,6 +535,8 @@ class HexapodRescue(_HexapodTask):
         sim = getattr(self._local, "sim", None)
         if sim is None:
             m = copy.copy(self.model)
+            # the episode reads the joint angles from qpos: skip MuJoCo's sensors
+            m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_SENSOR
             sim = self._local.sim = (m, mujoco.MjData(m))
         else:
             mujoco.mj_resetData(*sim)
