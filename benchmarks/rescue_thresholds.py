@@ -15,7 +15,9 @@ many runs reached it. The best controller of all runs per wall height is
 saved as ``<out>_h<h>_best.npy`` (for ``infomotiv render``).
 
 Run: ``nice -n 5 python benchmarks/rescue_thresholds.py --wall-heights 0 0.1
---seeds 3 2 --batches 150 --out docs/hexapod_rescue_thresholds``.
+--seeds 3 2 --batches 150 --out docs/hexapod_rescue_thresholds``; the paper's
+scale: ``--wall-heights 0 0.1 0.2 --gammas 0 0.0005 0.01 0.05 0.25 --seeds 30
+--batches 5000 7000 35000 --engine dask``.
 """
 
 from __future__ import annotations
@@ -57,28 +59,32 @@ def main() -> None:
     ap.add_argument("--gammas", type=float, nargs="+", default=[0.0, 0.01])
     ap.add_argument("--seeds", type=int, nargs="+", default=[3],
                     help="runs per (h, gamma); one number, or one per wall height")  # fmt: skip
-    ap.add_argument("--batches", type=int, default=300)
+    ap.add_argument("--batches", type=int, nargs="+", default=[150],
+                    help="batches per run; one number, or one per wall height")  # fmt: skip
+    ap.add_argument("--engine", default="joblib", help="experiments.sweep engine (dask: cluster)")
     ap.add_argument("--window", type=int, default=10)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--results", default="results/rescue_thresholds")
     ap.add_argument("--out", default="docs/hexapod_rescue_thresholds")
     args = ap.parse_args()
-    seeds = args.seeds * len(args.wall_heights) if len(args.seeds) == 1 else args.seeds
-    if len(seeds) != len(args.wall_heights):
-        raise SystemExit("--seeds: one number, or one per wall height")
+    nh = len(args.wall_heights)
+    seeds = args.seeds * nh if len(args.seeds) == 1 else args.seeds
+    nbatch = args.batches * nh if len(args.batches) == 1 else args.batches
+    if len(seeds) != nh or len(nbatch) != nh:
+        raise SystemExit("--seeds, --batches: one number, or one per wall height")
     configs = []
-    for h, n in zip(args.wall_heights, seeds, strict=True):
+    for h, n, nb in zip(args.wall_heights, seeds, nbatch, strict=True):
         # seed outermost: the gammas of one seed run side by side
         configs += experiments.grid(task="hexapod-rescue", irf="pi", seed=range(n),
-                                    gamma=list(args.gammas), batches=args.batches,
+                                    gamma=list(args.gammas), batches=nb,
                                     task_params={"wall_height": h}, save_every=25)  # fmt: skip
     t0 = time.perf_counter()
-    results = experiments.sweep(args.results, configs=configs, n_jobs=args.jobs)
+    results = experiments.sweep(args.results, configs=configs, engine=args.engine, n_jobs=args.jobs)
     wall = time.perf_counter() - t0
     cpu = sum(r.wall_time for r in results)
     lines = [
         f"hexapod-rescue, {dict(zip(args.wall_heights, seeds, strict=True))} seeds per "
-        f"(h, gamma) by h, {args.batches} batches, "
+        f"(h, gamma) by h, {dict(zip(args.wall_heights, nbatch, strict=True))} batches by h, "
         f"moving mean over {args.window} batches; sweep wall time {wall:.0f} s, "
         f"run time summed over runs {cpu:.0f} s\n",
         "| h (m) | gamma | batches to R_ex = 5 | batches to R_ex = 20 | R_ex, last 10 batches "
@@ -92,6 +98,7 @@ def main() -> None:
                 r for r in results
                 if r.config["gamma"] == g and r.config["task_params"]["wall_height"] == h
             ]  # fmt: skip
+            nb = int(runs[0].config["batches"])
             to5 = [batches_to(r.r_ex, 5.0, args.window) for r in runs]
             to20 = [batches_to(r.r_ex, 20.0, args.window) for r in runs]
             last = np.array([r.r_ex[-10:].mean() for r in runs])
@@ -103,8 +110,8 @@ def main() -> None:
             if paper is not None and g not in (0.0, 0.01):
                 pcell = ""
             lines.append(
-                f"| {h:g} | {g:g} | {median_cell(to5, args.batches)} "
-                f"| {median_cell(to20, args.batches)} | {last.mean():.1f} +- {last.std():.1f} "
+                f"| {h:g} | {g:g} | {median_cell(to5, nb)} "
+                f"| {median_cell(to20, nb)} | {last.mean():.1f} +- {last.std():.1f} "
                 f"| {top.best_r_ex:.1f} | {pcell} |"
             )
         path = f"{args.out}_h{h:g}_best.npy"
