@@ -531,7 +531,10 @@ class HexapodRescue(_HexapodTask):
     # -- episodes -------------------------------------------------------------
     def _sim(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
         """A model copy and MjData per thread: the servos' torque bounds live
-        in the model (``actuator_forcerange``) and change every physics step."""
+        in the model (``actuator_forcerange``) and change every physics step.
+
+        The copy is made at the thread's first episode: edit :attr:`model`
+        before evaluating (or make a new task), later edits do not reach it."""
         sim = getattr(self._local, "sim", None)
         if sim is None:
             m = copy.copy(self.model)
