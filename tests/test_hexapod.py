@@ -47,12 +47,14 @@ def test_registry_and_interface(loco, rescue0):
     assert isinstance(loco.model, mujoco.MjModel)
     assert loco.n_params == 32 and loco.horizon == 1000
     assert rescue0.n_params == 156 and rescue0.horizon == 1250
-    # 1250 control steps are 25 s; 1000 locomotion steps at 10 Hz are 100 s
+    # 1250 control steps are 25 s; 1000 locomotion iterations (YARS physics
+    # steps of 0.01 s, controller every 10th) are 10 s
     assert rescue0.horizon * rescue0.control_dt == pytest.approx(25.0)
-    assert loco.horizon * loco.control_dt == pytest.approx(100.0)
+    assert loco.horizon * loco.control_dt == pytest.approx(10.0)
+    assert loco.controller_every == 10
     assert loco.get_params() == {"horizon": 1000, "start_noise": 0.0}
     # reward_scale = v_max T dt: 0.75 rad/s x 1.6 m (locomotion), 3 m/s (rescue)
-    assert loco.reward_scale == pytest.approx(0.75 * 1.6 * 1000 * 0.1)
+    assert loco.reward_scale == pytest.approx(0.75 * 1.6 * 1000 * 0.01)
     assert rescue0.reward_scale == pytest.approx(3.0 * 1250 * 0.02)
     # the paper's PGPE settings travel with the tasks
     assert loco.paper_pgpe == {"sigma_init": 2.0, "alpha": 0.1, "rollouts": 2}
@@ -157,14 +159,14 @@ def test_zero_controller_stands(loco, rescue2):
 
 
 def test_handset_cpg_walks_forward():
-    task = tasks.get("hexapod-locomotion", horizon=300)  # 30 s
+    task = tasks.get("hexapod-locomotion")  # T = 1000 iterations = 10 s
     ep = task.evaluate(handset_cpg_theta())
     x, y = ep.info["xy"]
-    assert x > 10.0 and abs(y) < 0.2 * x  # forward, roughly straight
+    assert x > 4.0 and abs(y) < 0.2 * x  # forward, roughly straight
     assert ep.r_ex == pytest.approx(math.hypot(x, y))
     assert ep.r_ex <= task.reward_scale
     # a tripod: L1 and R1 swing in anti-phase, L1 and R2 in phase
-    s = ep.sensors[50:]
+    s = ep.sensors[500:]
     assert np.corrcoef(s[:, 0], s[:, 2])[0, 1] < -0.8
     assert np.corrcoef(s[:, 0], s[:, 6])[0, 1] > 0.8
     # contacts are binary and alternate between tripods
@@ -173,7 +175,7 @@ def test_handset_cpg_walks_forward():
     assert 0.1 < c.mean() < 0.95
     # the time-reversed gait (period -40) walks backward
     ep_back = task.evaluate(handset_cpg_theta(period_steps=-40.0))
-    assert ep_back.info["xy"][0] < -10.0
+    assert ep_back.info["xy"][0] < -4.0
 
 
 def _reference_cpg_step(theta, a, q, mid, half):

@@ -363,25 +363,38 @@ def handset_cpg_theta(
 class HexapodLocomotion(_HexapodTask):
     """Task "hexapod-locomotion": the YARS hexapod learns to walk on a plane.
 
-    12 position-controlled joints (ThC and FTi per leg, YARS ranges +-35 deg
-    and -15..25 deg: it cannot flip over), 18 sensors (12 joint angles in rad,
-    then 6 binary foot contacts), modular CPG controller of 32 parameters
-    (:func:`cpg_matrices`). Physics at 100 Hz, control at 10 Hz (YARS
-    hexapod_low.xml), so T = 1000 control steps = 100 s.
+    12 servo joints (ThC and FTi per leg, YARS ranges +-35 deg and -15..25
+    deg: it cannot flip over), 18 sensors (12 joint angles in rad, then 6
+    binary foot contacts), modular CPG controller of 32 parameters
+    (:func:`cpg_matrices`).
+
+    Time as in YARS (xml/hexapod_low.xml, src/yars/main/RuntimeControl.cpp):
+    an *iteration* is one physics step of 0.01 s (``control_dt`` here: the
+    time per recorded row), the controller is updated every 10th iteration
+    (10 Hz, :attr:`controller_every`), and T = ``horizon`` = 1000 iterations
+    is 10 s, as the paper's other tasks count 10-20 ms per iteration. The
+    sensors are recorded at every iteration, so ``Episode.sensors`` has T rows.
+
+    Servo (YARS ``HingeActuator::__processAngularHinge``), applied before
+    every physics step: the joint is driven at the velocity
+    ``v = 0.75 rad/s * clip((q* - q) / 3 deg, -1, 1)`` towards the
+    controller's set point q*, by a velocity actuator whose torque is bounded
+    by 20 N m. The joint speed is therefore capped at 0.75 rad/s (tested) and
+    the set point is tracked (within 3 deg the law is proportional, 14.3 1/s).
 
     R_ex = sqrt(x_T^2 + y_T^2), the torso's xy distance from the origin (its
     start) at t = T (paper eq. for R_ex of this section). The intrinsic reward
     uses the 12 joint angles (:attr:`intrinsic_columns`); ``sensor_ranges`` are
     the joint limits (and (0, 1) for contacts).
 
-    ``reward_scale`` = v_max T dt_control with v_max = 0.75 rad/s (YARS servo
-    velocity cap) x 1.6 m (ThC axis to foot): a foot in stance cannot sweep the
-    torso faster than that, so R_ex <= reward_scale.
+    ``reward_scale`` = v_max T dt with v_max = 0.75 rad/s (servo speed cap) x
+    1.6 m (ThC axis to foot): a foot in stance cannot sweep the torso faster
+    than that, so R_ex <= reward_scale (12 m at T = 1000).
 
     Parameters
     ----------
     horizon : int
-        Control steps T (paper: 1000).
+        Iterations T (physics steps of 0.01 s; paper: 1000).
     start_noise : float
         Std (rad) of a seeded perturbation of the initial joint angles (0: the
         paper's fixed start, ``seed`` ignored).
@@ -392,12 +405,23 @@ class HexapodLocomotion(_HexapodTask):
     #: the paper's PGPE settings for this task (section "Hexapod locomotion")
     paper_pgpe = {"sigma_init": 2.0, "alpha": 0.1, "rollouts": 2}
     paper_batches = 250
-    #: the paper's IRF: 20 sensor pairs (10 bins per joint angle: not stated there)
-    irf_estimator = ("pairwise", {"pairs": 20, "bins": 10})
+    #: the paper's IRF: the plain sum of 20 pair terms (Eq. locomotion:pi), in
+    #: bits; 5 bins per joint angle and the Miller-Madow correction (not stated
+    #: in the paper; chosen so that a gait scores above i.i.d. noise, see
+    #: docs/hexapod.md). ``normalise=True`` divides by 20 log(25).
+    irf_estimator = (
+        "pairwise",
+        {"pairs": 20, "bins": 5, "correction": "miller-madow", "normalise": False},
+    )
     _v_max = hm.LOCOMOTION["velocity_max"] * 1.6
 
     def __init__(self, horizon: int = 1000, start_noise: float = 0.0) -> None:
-        self._build(hm.locomotion_xml(), hm.LOCOMOTION["control_dt"], horizon, start_noise)
+        c = hm.LOCOMOTION
+        # one recorded row per physics step (YARS iteration)
+        self._build(hm.locomotion_xml(), c["timestep"], horizon, start_noise)
+        #: physics steps (iterations) per controller update (YARS: 100 Hz / 10 Hz)
+        self.controller_every = int(round(c["control_dt"] / c["timestep"]))
+        self._servo_gain = c["velocity_max"] / math.radians(c["servo_band_deg"])
         legs = hm.LEGS
         self.sensor_names = tuple(f"{leg}_{j}" for leg in legs for j in ("thc", "fti")) + tuple(
             f"{leg}_contact" for leg in legs
@@ -413,6 +437,82 @@ class HexapodLocomotion(_HexapodTask):
 
     def _r_ex(self, xy: np.ndarray) -> float:
         return float(math.hypot(xy[0], xy[1]))
+
+    def _start(self, d: mujoco.MjData, seed: int) -> None:
+        if self.start_noise > 0:
+            rng = np.random.default_rng(seed)
+            q0 = d.qpos[self._qadr] + rng.normal(0.0, self.start_noise, size=12)
+            d.qpos[self._qadr] = np.clip(q0, self.joint_ranges[:, 0], self.joint_ranges[:, 1])
+        mujoco.mj_forward(self.model, d)
+
+    def _episode(self, theta: np.ndarray, seed: int) -> Episode:
+        m = self.model
+        d = self._data()
+        self._start(d, seed)
+        M, b, a0 = self._controller(theta)
+        n_a = M.shape[0]
+        qadr = self._qadr
+        T = self.horizon
+        rec = np.empty((T, len(self.sensor_names)), dtype=np.float64)
+        z = np.empty(n_a + 12, dtype=np.float64)  # [neurons; joint angles]
+        z[:n_a] = a0
+        pre = np.empty(n_a, dtype=np.float64)
+        target = np.empty(12, dtype=np.float64)
+        e = np.empty(12, dtype=np.float64)
+        half, mid, gain = self._half, self._mid, self._servo_gain
+        vmax = self._vmax_servo
+        qpos, ctrl, sdata = d.qpos, d.ctrl, d.sensordata
+        motors = z[n_a - 12 : n_a]
+        angles = z[n_a:]
+        every = self.controller_every
+        step = mujoco.mj_step
+        for t in range(T):
+            if t % every == 0:
+                # a <- tanh(M [a; q] + b) on the current angles; q* = mid + half a_motor
+                np.take(qpos, qadr, out=angles)
+                np.dot(M, z, out=pre)
+                pre += b
+                np.tanh(pre, out=z[:n_a])
+                np.multiply(motors, half, out=target)
+                target += mid
+            # YARS servo law before every physics step: v = v_max clip(e / band)
+            np.take(qpos, qadr, out=e)
+            np.subtract(target, e, out=e)
+            e *= gain
+            np.clip(e, -vmax, vmax, out=ctrl)
+            step(m, d)
+            row = rec[t]
+            np.take(qpos, qadr, out=row[:12])
+            # touch sensors are evaluated at the start of the physics step
+            row[12:] = sdata[12:]
+        self._check_stable(d)
+        rec[:, 12:] = rec[:, 12:] > 0.0  # binary foot contact
+        pos = d.qpos[self._root : self._root + 3]
+        xy = np.array(pos[:2])
+        return Episode(
+            r_ex=self._r_ex(xy),
+            sensors=rec,
+            info={"xy": xy, "torso_z": float(pos[2]), "time": float(d.time)},
+        )
+
+    def rollout(self, theta: Any, seed: int = 0) -> Iterator[mujoco.MjData]:
+        """The episode of :meth:`evaluate`, yielding a fresh MjData after every iteration."""
+        theta = self.check_theta(theta)
+        seed = check_int(seed, "seed", minimum=0)
+        m = self.model
+        d = mujoco.MjData(m)
+        self._start(d, seed)
+        M, b, a = self._controller(theta)
+        target = self._mid.copy()
+        for t in range(self.horizon):
+            if t % self.controller_every == 0:
+                a = np.tanh(M @ np.concatenate([a, d.qpos[self._qadr]]) + b)
+                target = self._mid + self._half * a[-12:]
+            v = self._servo_gain * (target - d.qpos[self._qadr])
+            d.ctrl[:] = np.clip(v, -self._vmax_servo, self._vmax_servo)
+            mujoco.mj_step(m, d)
+            yield d
+        self._check_stable(d)
 
 
 class HexapodRescue(_HexapodTask):

@@ -58,7 +58,8 @@ _PAIR_X = {"1": 1, "2": 0, "3": -1}  # front, middle, hind
 LOCOMOTION = {
     # hexapod_low.xml <simulator frequency="100">: physics at 100 Hz.
     "timestep": 0.01,
-    # <controller module="Python" frequency="10">: control at 10 Hz.
+    # <controller module="Python" frequency="10">: control at 10 Hz, i.e. every
+    # 10th physics step (Robot.cpp: controller updated when step % 10 == 0).
     "control_dt": 0.1,
     # main body: <mass kg="2"/>, pose z = 0.449429.
     "body_mass": 2.0,
@@ -91,15 +92,26 @@ LOCOMOTION = {
     # <deflection min="-35" max="35"/> ThC and min="-15" max="25" FTi, degrees.
     "thc_range_deg": (-35.0, 35.0),
     "fti_range_deg": (-15.0, 25.0),
-    # servo: <force max="20.0"/>, <velocity max="0.75"/>, <pid p="0.9">.
-    # MuJoCo ``intvelocity`` actuator: its set point (the activation) moves
-    # towards the controller's target at a velocity ctrl clipped to
-    # +-velocity_max, and the force kp (set point - q) - kv qdot is clipped to
-    # +-force_max. kp (chosen) keeps the error under the robot's weight below
-    # ~0.05 rad; kv = force_max / velocity_max (chosen) damps it.
+    # servo: hexapod_low.xml <force max="20.0"/>, <velocity max="0.75"/>,
+    # <pid p="0.9"> (unused: the PID call is commented out). YARS's
+    # HingeActuator::__processAngularHinge (src/yars/physics/bullet/
+    # HingeActuator.cpp, unchanged since the 2016 initial commit) runs before
+    # every physics step and drives the joint *velocity*:
+    #     v = velocity_max * sign(e) * min(|e|, 3 deg) / 3 deg,  e = q* - q,
+    # through Bullet's angular motor. Here: a MuJoCo ``velocity`` actuator
+    # (force kv (ctrl - qdot), clipped to +-force_max) whose ctrl the task sets
+    # to that law at every physics step.
+    # force_max: the file's 20 N m. YARS's loader multiplies it by the
+    # simulator frequency (DataRobotSimulationDescription::__convertForces) and
+    # Bullet divides the motor bound by the frame rate again, so YARS's torque
+    # bound is 2000 N m; in MuJoCo that bound lets random CPGs throw the robot
+    # into the air (docs/hexapod.md), so the file's 20 N m is used (chosen).
     "force_max": 20.0,
     "velocity_max": 0.75,
-    "kp": 200.0,
+    "servo_band_deg": 3.0,
+    # kv (chosen): the joint speed follows the law within 20 N m / kv =
+    # 0.04 rad/s whenever the torque bound is not reached.
+    "kv": 500.0,
     # tarsus <friction value="1.0"/>.
     "friction": 1.0,
     "gravity": 9.81,
@@ -157,9 +169,10 @@ def locomotion_xml() -> str:
     Bodies per leg: femur (ThC hinge about the vertical at the hip), tibia
     with the tarsus fixed to it (FTi hinge about the leg's forward axis at the
     knee). Actuators: 12 servos in leg order, ThC then FTi per
-    leg: ``intvelocity`` servos whose set point ramps to the target at most at
-    ``velocity_max`` (``actrange`` = joint range). Sensors: 12 ``jointpos`` then 6
-    ``touch`` sites on the feet.
+    leg: ``velocity`` actuators (joint speed servos, torque <= ``force_max``);
+    the task sets their ctrl to YARS's servo law at every physics step
+    (:class:`infomotiv.tasks.hexapod.HexapodLocomotion`). Sensors: 12
+    ``jointpos`` then 6 ``touch`` sites on the feet.
     """
     c = LOCOMOTION
     hx, hz = c["hip"]
@@ -174,7 +187,6 @@ def locomotion_xml() -> str:
     z0 = 0.005  # start 5 mm above the floor, then settle
     thc = np.deg2rad(c["thc_range_deg"])
     fti = np.deg2rad(c["fti_range_deg"])
-    kv = c["force_max"] / c["velocity_max"]
     parts = [_header("hexapod-locomotion", c["timestep"], c["gravity"])]
     parts.append("  <worldbody>\n" + _floor(200.0))
     parts.append(
@@ -224,13 +236,12 @@ def locomotion_xml() -> str:
             "      </body>\n"
         )
     parts.append("    </body>\n  </worldbody>\n  <actuator>\n")
+    vm, fm = c["velocity_max"], c["force_max"]
     for leg in LEGS:
-        for j, rng in (("thc", thc), ("fti", fti)):
-            vm = c["velocity_max"]
+        for j in ("thc", "fti"):
             parts.append(
-                f'    <intvelocity name="{leg}_{j}" joint="{leg}_{j}" kp="{c["kp"]:g}" '
-                f'kv="{kv:.12g}" ctrlrange="{-vm:g} {vm:g}" actrange="{_fmt(rng)}" '
-                f'forcerange="{-c["force_max"]:g} {c["force_max"]:g}"/>\n'
+                f'    <velocity name="{leg}_{j}" joint="{leg}_{j}" kv="{c["kv"]:g}" '
+                f'ctrlrange="{-vm:g} {vm:g}" forcerange="{-fm:g} {fm:g}"/>\n'
             )
     parts.append("  </actuator>\n  <sensor>\n" + _jointpos_sensors(("thc", "fti")))
     for leg in LEGS:
