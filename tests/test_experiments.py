@@ -201,21 +201,25 @@ def test_task_defaults_choose_estimator_learner_settings_and_batches():
                           task_params={"horizon": 60})  # fmt: skip
     cfg = res.config
     assert cfg["estimator"] == "pairwise"
-    assert cfg["estimator_params"] == {"pairs": 20, "bins": 10, "range": [-1.0, 1.0],
-                                       "normalise": True}  # fmt: skip
+    # the task's IRF (plain sum of 20 pair terms, 5 bins, Miller-Madow) with the
+    # pairs drawn from the run's seed and stored explicitly
+    est = estimators.get("pairwise", pairs=20, seed=0, bins=5, range=(-1, 1),
+                         correction="miller-madow")  # fmt: skip
+    pairs = [list(p) for p in est.draw_pairs(12)]
+    assert cfg["estimator_params"] == {"pairs": pairs, "bins": 5, "range": [-1.0, 1.0],
+                                       "correction": "miller-madow", "normalise": False,
+                                       "seed": 0}  # fmt: skip
     assert cfg["learner_params"] == {"sigma_init": 2.0, "alpha": 0.1, "rollouts": 2}
     # R_in is the pairwise PI of the joint angles mapped to [-1, 1] by the joint limits
     task = tasks.get("hexapod-locomotion", horizon=60)
     opt = learners.get("pgpe", n_params=task.n_params, seed=0, **task.paper_pgpe)
     thetas = opt.ask()
     lo, hi = task.sensor_ranges[:12].T
-    est = estimators.get("pairwise", pairs=20, bins=10, range=(-1, 1), normalise=True)
     inn = []
     for th in thetas:
         S = task.evaluate(th).sensors[:, :12]
         inn.append(est.predictive_information((S - lo) / (hi - lo) * 2 - 1))
     assert res.r_in[0] == pytest.approx(np.mean(inn), abs=1e-9)
-    assert 0 <= res.r_in.min() and res.r_in.max() <= 1
     # the cart-pole keeps its binned IRF and the paper's 10000 batches by default
     assert tasks.get("cartpole-swingup").paper_batches == 10000
     assert tasks.get("cartpole-swingup").irf_estimator[0] == "binned"

@@ -165,6 +165,20 @@ class PairwiseEstimator(Estimator):
         return out
 
     # -- pairs ----------------------------------------------------------------
+    def draw_pairs(self, d: int) -> list[tuple[int, int]]:
+        """The pairs this estimator uses for data with ``d`` columns (no data needed).
+
+        For ``redraw=True`` these are the pairs of the next call; the draw
+        itself does not advance the call counter.
+        """
+        d = check_int(d, "d", minimum=0)
+        calls = self._calls
+        try:
+            return [(int(k), int(l)) for k, l in self._draw(d, "the data")]
+        finally:
+            if self.redraw:
+                self._calls = calls
+
     def _draw(self, d: int, what: str) -> np.ndarray:
         if d < 2:
             raise ValueError(

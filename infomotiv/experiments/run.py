@@ -141,7 +141,11 @@ def _check_params(value: Any, name: str) -> dict[str, Any]:
 
 
 def _make_irf(
-    irf: str | None, task: tasks.Task, estimator: str | None, estimator_params: dict[str, Any]
+    irf: str | None,
+    task: tasks.Task,
+    estimator: str | None,
+    estimator_params: dict[str, Any],
+    seed: int = 0,
 ) -> tuple[Callable[[np.ndarray], float] | None, str, dict[str, Any]]:
     """The IRF of one episode's sensors, and the estimator name and params used.
 
@@ -149,7 +153,11 @@ def _make_irf(
     to [-1, 1], so one bin range serves every column (the pairwise estimator
     needs that); for the binned and pairwise estimators the defaults are the
     task's ``irf_estimator`` params, ``range=(-1, 1)`` and ``normalise=True``
-    (divided by log|S|, or by the sum of the pairs' bounds).
+    (divided by log|S|, or by the sum of the pairs' bounds) unless the task's
+    params say otherwise. The pairwise estimator's sensor pairs are drawn from
+    the run's ``seed`` (unless ``estimator_params`` give a ``seed`` or the
+    pairs) and stored as the explicit list ``pairs`` in the returned params,
+    so the run's config records them.
     """
     name, task_defaults = task.irf_estimator
     if estimator is None:
@@ -163,6 +171,11 @@ def _make_irf(
         params.setdefault("bins", 30)
         params.setdefault("range", (-1.0, 1.0))
         params.setdefault("normalise", True)
+    if estimator == "pairwise":
+        params.setdefault("seed", seed)
+        if not params.get("redraw", False):
+            draw = estimators.get(estimator, **params)
+            params["pairs"] = [list(p) for p in draw.draw_pairs(len(cols))]
     est = estimators.get(estimator, **params)
     lo, hi = np.asarray(task.sensor_ranges, dtype=np.float64)[cols].T
     scale, shift = 2.0 / (hi - lo), -(hi + lo) / (hi - lo)
@@ -256,7 +269,9 @@ def run(
         cp["scale"] = the_task.reward_scale
     cp.update(combiner_params)
     comb = combiners.get(combiner, **cp)
-    irf_fn, estimator, estimator_params = _make_irf(irf, the_task, estimator, estimator_params)
+    irf_fn, estimator, estimator_params = _make_irf(
+        irf, the_task, estimator, estimator_params, seed
+    )
 
     config = {
         "task": task_name, "task_params": the_task.get_params(), "learner": learner,

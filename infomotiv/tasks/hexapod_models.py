@@ -109,9 +109,11 @@ LOCOMOTION = {
     "force_max": 20.0,
     "velocity_max": 0.75,
     "servo_band_deg": 3.0,
-    # kv (chosen): the joint speed follows the law within 20 N m / kv =
-    # 0.04 rad/s whenever the torque bound is not reached.
-    "kv": 500.0,
+    # kv = force_max / velocity_max (chosen): a joint commanded at full speed
+    # but held still gets exactly force_max; the implicit integrator then
+    # tracks the commanded speed without overshoot (a stiffer kv with the
+    # torque clipped alternates +-20 N m from step to step at 0.01 s).
+    "kv": 20.0 / 0.75,
     # tarsus <friction value="1.0"/>.
     "friction": 1.0,
     "gravity": 9.81,
@@ -240,7 +242,7 @@ def locomotion_xml() -> str:
     for leg in LEGS:
         for j in ("thc", "fti"):
             parts.append(
-                f'    <velocity name="{leg}_{j}" joint="{leg}_{j}" kv="{c["kv"]:g}" '
+                f'    <velocity name="{leg}_{j}" joint="{leg}_{j}" kv="{c["kv"]:.12g}" '
                 f'ctrlrange="{-vm:g} {vm:g}" forcerange="{-fm:g} {fm:g}"/>\n'
             )
     parts.append("  </actuator>\n  <sensor>\n" + _jointpos_sensors(("thc", "fti")))
