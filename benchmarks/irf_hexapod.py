@@ -3,8 +3,8 @@
 R_PI = sum over n = 20 sensor pairs (k, l) of I(S_k, S_l (t+1) ; S_k, S_l (t))
 (Zahedi, Martius & Ay 2013, Eqs. locomotion:piu and locomotion:pi), in bits,
 on the 12 joint angles mapped to [-1, 1] by the joint limits and binned
-uniformly, for T = 300 and 1250 samples, 5 and 10 bins per angle, plug-in and
-Miller-Madow corrected. The normalised form divides by the bound
+uniformly, for T = 300 and 1250 samples, 5 and 10 bins per angle, plug-in,
+Miller-Madow and Chao-Shen corrected. The normalised form divides by the bound
 20 log2(bins^2) (the column "bound"). Data:
 
 * i.i.d. noise: uniform on [-1, 1]^12 (mean +- std over ``--noise-draws``);
@@ -51,7 +51,7 @@ def main() -> None:
         data = {name: angles(th, T) for name, th in gaits.items()}
         noise = [rng.uniform(-1, 1, (T, 12)) for _ in range(args.noise_draws)]
         for bins in (5, 10):
-            for corr in ("none", "miller-madow"):
+            for corr in ("none", "miller-madow", "chao-shen"):
                 est = estimators.get("pairwise", pairs=20, seed=args.pair_seed, bins=bins,
                                      range=(-1, 1), correction=corr)  # fmt: skip
                 nz = np.array([est.predictive_information(x, lag=1) for x in noise])

@@ -201,13 +201,13 @@ def test_task_defaults_choose_estimator_learner_settings_and_batches():
                           task_params={"horizon": 60})  # fmt: skip
     cfg = res.config
     assert cfg["estimator"] == "pairwise"
-    # the task's IRF (plain sum of 20 pair terms, 5 bins, Miller-Madow) with the
+    # the task's IRF (plain sum of 20 pair terms, 5 bins, Chao-Shen) with the
     # pairs drawn from the run's seed and stored explicitly
     est = estimators.get("pairwise", pairs=20, seed=0, bins=5, range=(-1, 1),
-                         correction="miller-madow")  # fmt: skip
+                         correction="chao-shen")  # fmt: skip
     pairs = [list(p) for p in est.draw_pairs(12)]
     assert cfg["estimator_params"] == {"pairs": pairs, "bins": 5, "range": [-1.0, 1.0],
-                                       "correction": "miller-madow", "normalise": False,
+                                       "correction": "chao-shen", "normalise": False,
                                        "seed": 0}  # fmt: skip
     assert cfg["learner_params"] == {"sigma_init": 2.0, "alpha": 0.1, "rollouts": 2}
     # R_in is the pairwise PI of the joint angles mapped to [-1, 1] by the joint limits

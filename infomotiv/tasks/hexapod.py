@@ -406,12 +406,12 @@ class HexapodLocomotion(_HexapodTask):
     paper_pgpe = {"sigma_init": 2.0, "alpha": 0.1, "rollouts": 2}
     paper_batches = 250
     #: the paper's IRF: the plain sum of 20 pair terms (Eq. locomotion:pi), in
-    #: bits; 5 bins per joint angle and the Miller-Madow correction (not stated
-    #: in the paper; chosen so that a gait scores above i.i.d. noise, see
-    #: docs/hexapod.md). ``normalise=True`` divides by 20 log(25).
+    #: bits; 5 bins per joint angle and the Chao-Shen bias correction (not
+    #: stated in the paper; chosen so that a gait scores above i.i.d. noise at
+    #: T = 300 and 1250, docs/hexapod.md). ``normalise=True`` divides by 20 log(25).
     irf_estimator = (
         "pairwise",
-        {"pairs": 20, "bins": 5, "correction": "miller-madow", "normalise": False},
+        {"pairs": 20, "bins": 5, "correction": "chao-shen", "normalise": False},
     )
     _v_max = hm.LOCOMOTION["velocity_max"] * 1.6
 

@@ -1,0 +1,88 @@
+"""Does PGPE converge on "hexapod-locomotion" (issue 11's acceptance), gamma = 0?
+
+PGPE with the paper's settings (task.paper_pgpe: sigma_init 2, alpha 0.1,
+2 rollouts = 4 episodes per batch), no IRF, ``--batches`` batches (paper:
+250), ``--seeds`` runs, T = 1000 iterations (10 s). Reports per seed the mean
+R_ex of batches 200-225 and 226-250 and their relative change, the median
+over seeds of the last window against the best hand-set gait (a grid over
+``handset_cpg_theta``'s period, oscillator gain and motor gain), and the
+distribution of R_ex over random CPGs from N(0, 2^2) (PGPE's first samples).
+Run: ``nice -n 5 python benchmarks/converge_locomotion.py --seeds 6 --out
+docs/hexapod_converge``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from infomotiv import experiments, tasks
+from infomotiv._io import write_text
+from infomotiv.tasks.hexapod import handset_cpg_theta
+
+
+def best_handset(task) -> tuple[float, dict]:
+    best = (-1.0, {})
+    for period in (12, 16, 20, 25, 30, 40):
+        for gain in (1.05, 1.3, 2.0):
+            for motor_gain in (1.0, 2.0, 5.0):
+                kw = {"period_steps": period, "gain": gain, "motor_gain": motor_gain}
+                r = task.evaluate(handset_cpg_theta(**kw)).r_ex
+                if r > best[0]:
+                    best = (r, kw)
+    return best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, default=6)
+    ap.add_argument("--batches", type=int, default=250)
+    ap.add_argument("--random", type=int, default=100)
+    ap.add_argument("--results", default="results/converge_locomotion")
+    ap.add_argument("--out", default="docs/hexapod_converge")
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args()
+    B = args.batches
+    t0 = time.perf_counter()
+    configs = experiments.grid(task="hexapod-locomotion", irf=None, gamma=0.0,
+                               seed=range(args.seeds), batches=B, save_every=B)  # fmt: skip
+    results = experiments.sweep(args.results, configs=configs, n_jobs=args.jobs)
+    wall = time.perf_counter() - t0
+    task = tasks.get("hexapod-locomotion")
+    hs, hs_kw = best_handset(task)
+    rng = np.random.default_rng(12345)
+    rand = np.array([e.r_ex for e in task.evaluate_batch(rng.normal(0, 2, (args.random, 32)))])
+    a, b = B - 50, B - 25
+    lines = [
+        f"hexapod-locomotion, T = 1000 iterations (10 s), PGPE paper settings, gamma = 0, "
+        f"{B} batches, {args.seeds} seeds, wall time {wall:.0f} s (2 processes, shared machine)\n",
+        f"| seed | R_ex, batches {a + 1}-{b} | R_ex, batches {b + 1}-{B} | change "
+        "| best R_ex seen |",
+        "|---:|---:|---:|---:|---:|",
+    ]
+    last = []
+    for res in sorted(results, key=lambda r: r.config["seed"]):
+        w1, w2 = res.r_ex[a:b].mean(), res.r_ex[b:].mean()
+        last.append(w2)
+        lines.append(f"| {res.config['seed']} | {w1:.2f} | {w2:.2f} | "
+                     f"{100 * (w2 - w1) / w1:+.0f} % | {res.best_r_ex:.2f} |")  # fmt: skip
+    med = float(np.median(last))
+    lines += [
+        "",
+        f"Median over seeds of R_ex, batches {b + 1}-{B}: {med:.2f} m = "
+        f"{100 * med / hs:.0f} % of the best hand-set gait ({hs:.2f} m, {hs_kw}).",
+        f"Random CPGs (N(0, 2^2), {args.random}): median {np.median(rand):.2f} m, "
+        f"{100 * np.mean(rand > 1):.0f} % > 1 m, {100 * np.mean(rand > 0.5 * hs):.0f} % > half "
+        f"the hand-set gait, max {rand.max():.2f} m.",
+    ]
+    table = "\n".join(lines) + "\n"
+    print(table)
+    write_text(args.out + ".md", table)
+    best = max(results, key=lambda r: r.best_r_ex)
+    np.save(args.out + "_best.npy", best.best_theta)
+
+
+if __name__ == "__main__":
+    main()
