@@ -7,12 +7,13 @@ alpha_sigma 0.05, 1 rollout = 2 episodes), reward
 R = R_ex + beta(gamma) R_PI with beta = gamma * task.reward_scale and R_PI the
 task's default IRF in :func:`infomotiv.experiments.run`: the pairwise
 approximation over the 12 joint-angle sensors, n = 20 pairs, each PI_u on
-10 x 10 bins of the joint angles mapped to [-1, 1] by the joint limits, the
-sum divided by the sum of the pairs' bounds 20 log(10^2) (so R_PI <= 1). The
+binned joint angles mapped to [-1, 1] by the joint limits (locomotion: 5 bins,
+Chao-Shen corrected, the plain sum in bits as in the paper; rescue: 10 x 10
+bins, the sum divided by the sum of the pairs' bounds 20 log(10^2)). The
 runs are one :func:`infomotiv.experiments.sweep` (``--jobs`` processes,
 resumable in ``--results``).
-Reduced: T = ``--horizon`` control steps (locomotion default 300 = 30 s instead
-of 100 s; rescue default the paper's 1250), ``--batches`` batches (default 60;
+Reduced: T = ``--horizon`` (locomotion default the paper's 1000 iterations =
+10 s; rescue default the paper's 1250 control steps), ``--batches`` batches (default 60;
 paper 250 / 5000+), ``--seeds`` runs per gamma.
 
 Writes a markdown table and a PNG of the mean curves (atomically). Run:
@@ -36,7 +37,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--task", default="hexapod-locomotion")
     ap.add_argument("--wall-height", type=float, help="hexapod-rescue only")
-    ap.add_argument("--horizon", type=int, help="default: 300 (locomotion), 1250 (rescue)")
+    ap.add_argument("--horizon", type=int, help="default: 1000 (locomotion), 1250 (rescue)")
     ap.add_argument("--batches", type=int, default=60)
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--gammas", type=float, nargs="+", default=[0.0, 0.01])
@@ -44,7 +45,7 @@ def main() -> None:
     ap.add_argument("--results", default="results/learn_hexapod")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
-    params = {"horizon": args.horizon or (300 if args.task.endswith("locomotion") else 1250)}
+    params = {"horizon": args.horizon or (1000 if args.task.endswith("locomotion") else 1250)}
     if args.wall_height is not None:
         params["wall_height"] = args.wall_height
     t0 = time.perf_counter()
@@ -59,7 +60,7 @@ def main() -> None:
     marks = sorted({0, args.batches // 4, args.batches // 2, args.batches - 1})
     lines = [
         f"{args.task} {params}, {args.batches} batches, "
-        f"R_PI normalised by the sum of its 20 pairs' bounds, "
+        "R_PI: the task's default pairwise IRF, "
         f"{args.seeds} seeds per gamma, wall time {wall:.0f} s; mean +- std over seeds of "
         "the 10-batch mean reward\n",
         "| gamma | "
