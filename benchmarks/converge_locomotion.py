@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -43,13 +44,19 @@ def main() -> None:
     ap.add_argument("--results", default="results/converge_locomotion")
     ap.add_argument("--out", default="docs/hexapod_converge")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--load", action="store_true",
+                    help="report the runs stored in --results instead of sweeping")  # fmt: skip
     args = ap.parse_args()
     B = args.batches
     t0 = time.perf_counter()
     configs = experiments.grid(task="hexapod-locomotion", irf=None, gamma=0.0,
                                seed=range(args.seeds), batches=B, save_every=B)  # fmt: skip
-    results = experiments.sweep(args.results, configs=configs, n_jobs=args.jobs)
-    wall = time.perf_counter() - t0
+    if args.load:
+        results = [experiments.load_result(p) for p in sorted(Path(args.results).glob("*.json"))]
+        wall = sum(r.wall_time for r in results) / args.jobs
+    else:
+        results = experiments.sweep(args.results, configs=configs, n_jobs=args.jobs)
+        wall = time.perf_counter() - t0
     task = tasks.get("hexapod-locomotion")
     hs, hs_kw = best_handset(task)
     rng = np.random.default_rng(12345)
@@ -59,15 +66,17 @@ def main() -> None:
         f"hexapod-locomotion, T = 1000 iterations (10 s), PGPE paper settings, gamma = 0, "
         f"{B} batches, {args.seeds} seeds, wall time {wall:.0f} s (2 processes, shared machine)\n",
         f"| seed | R_ex, batches {a + 1}-{b} | R_ex, batches {b + 1}-{B} | change "
-        "| best R_ex seen |",
-        "|---:|---:|---:|---:|---:|",
+        "| best R_ex seen | R_ex of the final mu | mean sigma |",
+        "|---:|---:|---:|---:|---:|---:|---:|",
     ]
-    last = []
+    last, at_mu = [], []
     for res in sorted(results, key=lambda r: r.config["seed"]):
         w1, w2 = res.r_ex[a:b].mean(), res.r_ex[b:].mean()
         last.append(w2)
+        at_mu.append(task.evaluate(res.mu).r_ex)  # the search distribution's mean
         lines.append(f"| {res.config['seed']} | {w1:.2f} | {w2:.2f} | "
-                     f"{100 * (w2 - w1) / w1:+.0f} % | {res.best_r_ex:.2f} |")  # fmt: skip
+                     f"{100 * (w2 - w1) / w1:+.0f} % | {res.best_r_ex:.2f} | {at_mu[-1]:.2f} | "
+                     f"{np.mean(res.sigma):.2f} |")  # fmt: skip
     med = float(np.median(last))
     lines += [
         "",
@@ -76,6 +85,8 @@ def main() -> None:
         f"Random CPGs (N(0, 2^2), {args.random}): median {np.median(rand):.2f} m, "
         f"{100 * np.mean(rand > 1):.0f} % > 1 m, {100 * np.mean(rand > 0.5 * hs):.0f} % > half "
         f"the hand-set gait, max {rand.max():.2f} m.",
+        f"Median over seeds of R_ex at the final mu: {np.median(at_mu):.2f} m = "
+        f"{100 * np.median(at_mu) / hs:.0f} % of the hand-set gait.",
     ]
     table = "\n".join(lines) + "\n"
     print(table)
