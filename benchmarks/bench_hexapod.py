@@ -48,6 +48,9 @@ def timed(fn) -> tuple[float, float]:
 
 def recorded_controls(task, theta) -> np.ndarray:
     """The ctrl sequence of the task's episode (for the replay baseline)."""
+    if getattr(task, "controller_every", None):
+        # locomotion sets its servos' ctrl before every physics step (n_substeps = 1)
+        return np.array([d.ctrl.copy() for d in task.rollout(theta)])
     m = task.model
     d = mujoco.MjData(m)
     mujoco.mj_forward(m, d)
