@@ -575,7 +575,14 @@ class HexapodRescue(_HexapodTask):
     #: None for any other wall height)
     paper_pgpe = {"sigma_init": 2.0, "alpha": 0.5, "alpha_sigma": 0.05, "rollouts": 1}
     thresholds = (5.0, 20.0)  # the paper's: escaped, and escaped fast (m)
-    irf_estimator = ("pairwise", {"pairs": 20, "bins": 10})
+    #: the same IRF as the locomotion task's (the paper uses one pairwise method
+    #: for both): the plain sum of 20 pair terms in bits, 5 bins per hip angle,
+    #: Chao-Shen; i.i.d. noise scores -3.7 bits, random controllers 2-51 bits at
+    #: T = 1250 (docs/hexapod.md)
+    irf_estimator = (
+        "pairwise",
+        {"pairs": 20, "bins": 5, "correction": "chao-shen", "normalise": False},
+    )
     _v_max = 3.0
 
     def __init__(
