@@ -1,0 +1,160 @@
+"""The paper's cart-pole statements, tested on a results folder (read-only).
+
+Zahedi, Martius & Ay (2013), section "Cart-Pole Swing-Up", controller B:
+
+* PI-1: "a significant speed-up in learning during the first 4000 batches for
+  all gamma > 0 %" -- mean R_ex over batches 1-4000, each gamma > 0 against
+  gamma = 0;
+* PI-2: "after approximately 5000 batches the ERF for gamma = 2.5 % and 3.75 %
+  are very close to or slightly succeeded by the ERF for gamma = 0 %, whereas
+  the ERF for gamma = 1.25 % remains higher" -- mean R_ex over batches
+  5001-10000;
+* PI-3: "the results, however, are not significant" -- final R_ex (mean over
+  the last 10 % of the batches);
+* H-1: entropy: "any parameter gamma > 0 % speeds up the learning and improves
+  the overall performance" -- the early window and the final R_ex.
+
+Per window and IRF: the mean over runs with a percentile-bootstrap 95 % CI, the
+two-sided Mann-Whitney U p-value against gamma = 0 (the shared gamma = 0 runs),
+Holm-adjusted over the four gamma > 0 cells of that IRF and window, and Cliff's
+delta. A statement counts as "supported" only where every cell it names
+differs in the stated direction with p_Holm < 0.05; "not supported" where no
+cell does; "partly" otherwise. The verdicts are computed, not written by hand.
+
+Run:  python benchmarks/paper_statements.py /work/runs/cartpole-B-wrapped --out docs/x.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import warnings
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from infomotiv._io import write_text
+from infomotiv.experiments.results import bootstrap_ci, cliffs_delta, holm, load_records
+
+GAMMAS = (0.0125, 0.025, 0.0375, 0.05)
+
+
+def _mwu(x: np.ndarray, y: np.ndarray) -> float:
+    from scipy.stats import mannwhitneyu
+
+    if np.unique(np.concatenate([x, y])).size == 1:
+        return 1.0
+    return float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
+
+
+def _groups(directory: Path) -> tuple[dict, int]:
+    """(irf, gamma) -> list of R_ex arrays of complete runs; and the batch count."""
+    groups: dict[tuple[str, float], list[np.ndarray]] = defaultdict(list)
+    batches = set()
+    for rec in load_records(directory, complete_only=True):
+        batches.add(len(rec.r_ex))
+        for irf in rec.irfs:
+            groups[(irf, float(rec.config["gamma"]))].append(rec.r_ex)
+    if len(batches) != 1:
+        raise SystemExit(f"runs of different lengths in {directory}: {sorted(batches)}")
+    return groups, batches.pop()
+
+
+def _window_stats(groups, irf: str, lo: int, hi: int) -> list[dict]:
+    """Cells of one IRF, R_ex averaged over batches lo+1..hi (1-based, inclusive)."""
+    ref = np.array([r[lo:hi].mean() for r in groups[(irf, 0.0)]])
+    rows = [{"gamma": 0.0, "n": ref.size, "mean": ref.mean(), "ci": bootstrap_ci(ref)}]
+    for g in GAMMAS:
+        x = np.array([r[lo:hi].mean() for r in groups.get((irf, g), [])])
+        if x.size == 0:
+            continue
+        rows.append({"gamma": g, "n": x.size, "mean": x.mean(), "ci": bootstrap_ci(x),
+                     "p": _mwu(x, ref), "delta": cliffs_delta(x, ref)})  # fmt: skip
+    tested = [r for r in rows if "p" in r]
+    for r, ph in zip(tested, holm([r["p"] for r in tested]), strict=True):
+        r["p_holm"] = float(ph)
+    return rows
+
+
+def _verdict(rows: list[dict], gammas: tuple[float, ...], sign: int) -> str:
+    """Supported if every named cell differs in direction ``sign`` with p_Holm < 0.05."""
+    named = [r for r in rows if r["gamma"] in gammas]
+    if len(named) < len(gammas):
+        return "not yet testable (cells missing)"
+    hits = [np.sign(r["delta"]) == sign and r["p_holm"] < 0.05 for r in named]
+    if all(hits):
+        return "supported"
+    return "partly supported" if any(hits) else "not supported"
+
+
+def _table(rows: list[dict]) -> str:
+    out = ["| gamma | runs | mean R_ex [95% CI] | p vs 0 | p Holm | Cliff's delta |",
+           "|---:|---:|---|---:|---:|---:|"]  # fmt: skip
+    for r in rows:
+        p = f"{r['p']:.2g}" if "p" in r else "-"
+        ph = f"{r['p_holm']:.2g}" if "p_holm" in r else "-"
+        d = f"{r['delta']:+.2f}" if "delta" in r else "-"
+        lo, hi = r["ci"]
+        out.append(f"| {100 * r['gamma']:g} % | {r['n']} | {r['mean']:.0f} [{lo:.0f}, {hi:.0f}] "
+                   f"| {p} | {ph} | {d} |")  # fmt: skip
+    return "\n".join(out)
+
+
+def report(directory: Path) -> str:
+    groups, batches = _groups(directory)
+    final_lo = batches - max(1, math.ceil(0.1 * batches))
+    early, late = min(4000, batches), min(5000, batches)
+    seeds = sorted({len(v) for v in groups.values()})
+    parts = [f"{sum(len(v) for k, v in groups.items() if k[0] == 'pi')} PI-cell runs, "
+             f"{seeds[0]}-{seeds[-1]} runs per cell, {batches} batches per run, from "
+             f"`{directory}` (the gamma = 0 runs are shared by both IRFs)."]  # fmt: skip
+    windows = {"early": (0, early, f"batches 1-{early}"),
+               "late": (late, batches, f"batches {late + 1}-{batches}"),
+               "final": (final_lo, batches, f"final: batches {final_lo + 1}-{batches}")}  # fmt: skip
+    verdicts = []
+    for irf, label in (("pi", "PI"), ("entropy", "entropy")):
+        if (irf, 0.0) not in groups:
+            continue
+        stats = {w: _window_stats(groups, irf, lo, hi) for w, (lo, hi, _) in windows.items()}
+        for w, (_, _, text) in windows.items():
+            parts.append(f"**{label}, mean R_ex over {text}**\n\n{_table(stats[w])}")
+        if irf == "pi":
+            verdicts += [
+                ("PI-1: significant speed-up in the first 4000 batches for all gamma > 0",
+                 _verdict(stats["early"], GAMMAS, +1)),
+                ("PI-2: after ~5000 batches gamma = 1.25 % stays above gamma = 0",
+                 _verdict(stats["late"], (0.0125,), +1)),
+                ("PI-3 (final R_ex differs from gamma = 0; the paper: not significant)",
+                 _verdict(stats["final"], GAMMAS, +1) + " (higher) / "
+                 + _verdict(stats["final"], GAMMAS, -1) + " (lower)"),
+            ]  # fmt: skip
+        else:
+            verdicts += [
+                ("H-1a: entropy, every gamma > 0 speeds up learning (first 4000 batches)",
+                 _verdict(stats["early"], GAMMAS, +1)),
+                ("H-1b: entropy, every gamma > 0 improves the overall (final) performance",
+                 _verdict(stats["final"], GAMMAS, +1)),
+            ]  # fmt: skip
+    parts.append("| the paper's statement | here |\n|---|---|\n" + "\n".join(
+        f"| {s} | {v} |" for s, v in verdicts))  # fmt: skip
+    return "\n\n".join(parts) + "\n"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("directory", type=Path)
+    ap.add_argument("--out", type=Path, default=None, help="markdown file (default: stdout)")
+    args = ap.parse_args()
+    with warnings.catch_warnings():
+        warnings.simplefilter("default")
+        text = report(args.directory)
+    if args.out is None:
+        print(text)
+    else:
+        write_text(args.out, text)
+        print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
