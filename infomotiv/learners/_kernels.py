@@ -26,14 +26,50 @@ def symmetric_pairs(mu, eps):
     return out
 
 
-@njit(cache=True)
-def pgpe_update(mu, sigma, eps, rewards, m, b, first, alpha, alpha_sigma, delta, floor):
-    """One PGPE batch (see :class:`~infomotiv.learners.pgpe.PGPE` for the equations).
+#: ``shaping`` codes of :func:`pgpe_coefficients`
+SHAPING_MAX_REWARD = 0
+SHAPING_CENTERED_RANKS = 1
 
-    ``rewards`` are ordered (+1, -1, +2, -2, ...) like the rows built from
-    ``eps``. Returns (new_mu, new_sigma, new_m, new_b); inputs are not changed.
+
+@njit(cache=True)
+def centered_ranks(rewards):
+    """Centred ranks (Salimans et al. 2017): rank / (n - 1) - 1/2, in [-1/2, 1/2].
+
+    Rank 0 is the lowest reward. Tied rewards share the mean of their ranks
+    (Salimans et al. break ties by sort order, which would make equal rewards
+    look different and move the mean along noise); without ties this is their
+    ``compute_centered_ranks``. A single reward gets 0.
     """
-    k, n = eps.shape
+    n = rewards.size
+    out = np.zeros(n)
+    if n < 2:
+        return out
+    order = np.argsort(rewards, kind="mergesort")
+    i = 0
+    while i < n:
+        j = i
+        while j + 1 < n and rewards[order[j + 1]] == rewards[order[i]]:
+            j += 1
+        r = 0.5 * (i + j) / (n - 1) - 0.5
+        for q in range(i, j + 1):
+            out[order[q]] = r
+        i = j + 1
+    return out
+
+
+@njit(cache=True)
+def pgpe_coefficients(rewards, m, b, first, shaping):
+    """Per-pair weights of the PGPE mu and sigma steps, and the updated m, b.
+
+    ``rewards`` are ordered (+1, -1, +2, -2, ...). Returns
+    (c_mu, c_sigma, m, b, mean_pair): with the paper's max-reward
+    normalisation (``shaping`` 0) ``c_mu = (r+ - r-) / (2m - r+ - r-)`` and
+    ``c_sigma = ((r+ + r-)/2 - b) / (m - b)`` with m and b of steps (1) and (2)
+    of :class:`~infomotiv.learners.pgpe.PGPE`; with centred ranks u
+    (``shaping`` 1) ``c_mu = (u+ - u-)/2`` and ``c_sigma = (u+ + u-)/2`` (the
+    ranks have mean 0, so the baseline is 0). m and b are tracked either way.
+    """
+    k = rewards.size // 2
     # (1) maximal reward, this batch included
     for r in rewards:
         if r > m:
@@ -45,9 +81,15 @@ def pgpe_update(mu, sigma, eps, rewards, m, b, first, alpha, alpha_sigma, delta,
     # (2) baseline from the first batch
     if first:
         b = mean_pair
-    # (3) per-pair coefficients; a vanishing denominator gives a zero step
     c_mu = np.zeros(k)
     c_sigma = np.zeros(k)
+    if shaping == SHAPING_CENTERED_RANKS:
+        u = centered_ranks(rewards)
+        for j in range(k):
+            c_mu[j] = 0.5 * (u[2 * j] - u[2 * j + 1])
+            c_sigma[j] = 0.5 * (u[2 * j] + u[2 * j + 1])
+        return c_mu, c_sigma, m, b, mean_pair
+    # (3) per-pair coefficients; a vanishing denominator gives a zero step
     m_b = m - b
     for j in range(k):
         rp = rewards[2 * j]
@@ -57,20 +99,126 @@ def pgpe_update(mu, sigma, eps, rewards, m, b, first, alpha, alpha_sigma, delta,
             c_mu[j] = (rp - rm) / den
         if m_b != 0.0:
             c_sigma[j] = (0.5 * (rp + rm) - b) / m_b
-    new_mu = np.empty(n)
-    new_sigma = np.empty(n)
+    return c_mu, c_sigma, m, b, mean_pair
+
+
+@njit(cache=True)
+def pgpe_sums(sigma, eps, c_mu, c_sigma):
+    """Pair sums d_mu_i = sum_k c_mu_k eps_ki and d_sigma_i = sum_k c_sigma_k (eps_ki^2 - s_i^2)."""
+    k, n = eps.shape
+    d_mu = np.zeros(n)
+    d_sigma = np.zeros(n)
     for i in range(n):
         s = sigma[i]
-        d_mu = 0.0
-        d_sigma = 0.0
+        dm = 0.0
+        ds = 0.0
         for j in range(k):
             e = eps[j, i]
-            d_mu += c_mu[j] * e
-            d_sigma += c_sigma[j] * (e * e - s * s)
-        new_mu[i] = mu[i] + alpha * d_mu / k
-        v = s + alpha_sigma * d_sigma / (k * s)
+            dm += c_mu[j] * e
+            ds += c_sigma[j] * (e * e - s * s)
+        d_mu[i] = dm
+        d_sigma[i] = ds
+    return d_mu, d_sigma
+
+
+@njit(cache=True)
+def pgpe_sigma_step(sigma, d_sigma, k, alpha_sigma, floor, max_change):
+    """sigma_i + alpha_sigma d_sigma_i / (k sigma_i), within a factor 1 +- max_change, >= floor."""
+    n = sigma.size
+    out = np.empty(n)
+    for i in range(n):
+        s = sigma[i]
+        v = s + alpha_sigma * d_sigma[i] / (k * s)
+        if max_change < np.inf:  # EvoTorch's stdev_max_change; a NaN passes through
+            lo = s * (1.0 - max_change)
+            hi = s * (1.0 + max_change)
+            if v < lo:
+                v = lo
+            elif v > hi:
+                v = hi
         # like np.maximum: a NaN stays NaN so the caller's finiteness check sees it
-        new_sigma[i] = v if (v > floor or v != v) else floor
+        out[i] = v if (v > floor or v != v) else floor
+    return out
+
+
+@njit(cache=True)
+def sgd_step(mu, d_mu, k, alpha):
+    """mu + alpha d_mu / k: the paper's plain gradient step."""
+    n = mu.size
+    out = np.empty(n)
+    for i in range(n):
+        out[i] = mu[i] + alpha * d_mu[i] / k
+    return out
+
+
+@njit(cache=True)
+def adam_step(mu, d_mu, k, alpha, m1, v, t, beta1, beta2, eps):
+    """Adam (Kingma & Ba 2015, Algorithm 1) ascending g = d_mu / k at step t >= 1.
+
+    Returns (new_mu, new_m1, new_v): m1 = beta1 m1 + (1 - beta1) g,
+    v = beta2 v + (1 - beta2) g^2, mu + alpha m1_hat / (sqrt(v_hat) + eps) with
+    the bias corrections m1_hat = m1 / (1 - beta1^t), v_hat = v / (1 - beta2^t).
+    """
+    n = mu.size
+    new_mu = np.empty(n)
+    new_m1 = np.empty(n)
+    new_v = np.empty(n)
+    c1 = 1.0 - beta1**t
+    c2 = 1.0 - beta2**t
+    for i in range(n):
+        g = d_mu[i] / k
+        a = beta1 * m1[i] + (1.0 - beta1) * g
+        b = beta2 * v[i] + (1.0 - beta2) * g * g
+        new_m1[i] = a
+        new_v[i] = b
+        new_mu[i] = mu[i] + alpha * (a / c1) / (np.sqrt(b / c2) + eps)
+    return new_mu, new_m1, new_v
+
+
+@njit(cache=True)
+def clipup_step(mu, d_mu, k, alpha, velocity, momentum, max_speed):
+    """ClipUp (Toklu et al. 2020, Algorithm 1) ascending g = d_mu / k.
+
+    Returns (new_mu, new_velocity): v = momentum v + alpha g / |g|, scaled
+    down to length max_speed if longer, then mu + v. A zero gradient adds
+    nothing to v (the normalised direction is undefined).
+    """
+    n = mu.size
+    norm = 0.0
+    for i in range(n):
+        g = d_mu[i] / k
+        norm += g * g
+    norm = np.sqrt(norm)
+    vel = np.empty(n)
+    for i in range(n):
+        vel[i] = momentum * velocity[i]
+        if norm > 0.0:
+            vel[i] += alpha * (d_mu[i] / k) / norm
+    speed = 0.0
+    for i in range(n):
+        speed += vel[i] * vel[i]
+    speed = np.sqrt(speed)
+    if speed > max_speed:
+        for i in range(n):
+            vel[i] *= max_speed / speed
+    new_mu = np.empty(n)
+    for i in range(n):
+        new_mu[i] = mu[i] + vel[i]
+    return new_mu, vel
+
+
+@njit(cache=True)
+def pgpe_update(mu, sigma, eps, rewards, m, b, first, alpha, alpha_sigma, delta, floor):
+    """One batch of the paper's PGPE (see :class:`~infomotiv.learners.pgpe.PGPE`).
+
+    ``rewards`` are ordered (+1, -1, +2, -2, ...) like the rows built from
+    ``eps``. Returns (new_mu, new_sigma, new_m, new_b); inputs are not changed.
+    """
+    k = eps.shape[0]
+    c_mu, c_sigma, m, b, mean_pair = pgpe_coefficients(rewards, m, b, first, SHAPING_MAX_REWARD)
+    d_mu, d_sigma = pgpe_sums(sigma, eps, c_mu, c_sigma)
+    new_mu = sgd_step(mu, d_mu, k, alpha)
+    new_sigma = pgpe_sigma_step(sigma, d_sigma, k, alpha_sigma, floor, np.inf)
     # (4) baseline update
     new_b = (1.0 - delta) * b + delta * mean_pair
     return new_mu, new_sigma, m, new_b

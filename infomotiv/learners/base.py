@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import abc
 import copy
+import inspect
 import math
 from typing import Any, ClassVar
 
@@ -245,7 +246,12 @@ class Learner(ParamsMixin, abc.ABC):
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             new = self._update(thetas, r)
         for key, value in new.items():
-            ok = math.isfinite(value) if isinstance(value, float) else np.isfinite(value).all()
+            if isinstance(value, float):
+                ok = math.isfinite(value)
+            elif isinstance(value, np.ndarray):
+                ok = bool(np.isfinite(value).all())
+            else:  # an algorithm's own object (e.g. pycma's strategy)
+                ok = True
             if not ok:
                 raise ValueError(
                     f"rewards produced a non-finite {key} (overflow: rewards too large?); "
@@ -272,10 +278,11 @@ class Learner(ParamsMixin, abc.ABC):
     def state_dict(self) -> dict[str, Any]:
         """Everything needed to resume this learner bit-identically.
 
-        A dict of plain Python values and numpy arrays (picklable; copies, so
-        later steps do not change it): the class, the constructor parameters,
-        the random generator's state, the batch count, a pending ask if any,
-        the best reward so far and the algorithm's own state.
+        A dict of JSON values (inf and NaN allowed) and numpy arrays, nothing
+        else (no pickled objects; copies, so later steps do not change it):
+        the class, the constructor parameters, the random generator's state,
+        the batch count, a pending ask if any, the best reward so far and the
+        algorithm's own state.
         """
         cls = type(self)
         return {
@@ -288,8 +295,18 @@ class Learner(ParamsMixin, abc.ABC):
             "pending": None if self._pending is None else self._pending.copy(),
             "best_reward": self._best_reward,
             "best_theta": self._best_theta.copy(),
-            "state": {k: _copy(getattr(self, "_" + k)) for k in self._all_state_keys()},
+            "state": {
+                k: self._export_state(k, getattr(self, "_" + k)) for k in self._all_state_keys()
+            },
         }
+
+    def _export_state(self, key: str, value: Any) -> Any:
+        """``self._<key>`` as stored in :meth:`state_dict` (a copy; JSON values and arrays)."""
+        return _copy(value)
+
+    def _import_state(self, key: str, value: Any) -> Any:
+        """The inverse of :meth:`_export_state`: the value to set as ``self._<key>``."""
+        return _copy(value)
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore a :meth:`state_dict`, so the run continues exactly where it was.
@@ -310,7 +327,8 @@ class Learner(ParamsMixin, abc.ABC):
         if state["class"] != here:
             raise ValueError(f"state is of a {state['class']}, not of this {here}")
         mine = self.get_params()
-        theirs = state["params"]
+        # a parameter added after the state was saved had its default then
+        theirs = {**self._param_defaults(), **state["params"]}
         differ = sorted(
             k
             for k in set(mine) | set(theirs)
@@ -327,15 +345,25 @@ class Learner(ParamsMixin, abc.ABC):
             raise ValueError(f"state['state'] has keys {sorted(values)}, expected {sorted(keys)}")
         rng = np.random.default_rng()
         rng.bit_generator.state = copy.deepcopy(state["rng"])
+        restored = {k: self._import_state(k, values[k]) for k in keys}
         # all checks passed: commit
         self._rng = rng
         for k in keys:
-            setattr(self, "_" + k, _copy(values[k]))
+            setattr(self, "_" + k, restored[k])
         self._batch = int(state["batch"])
         pending = state["pending"]
         self._pending = None if pending is None else np.array(pending, dtype=float)
         self._best_reward = float(state.get("best_reward", -math.inf))
         self._best_theta = np.array(state.get("best_theta", self._mu), dtype=float)
+
+    @classmethod
+    def _param_defaults(cls) -> dict[str, Any]:
+        sig = inspect.signature(cls.__init__)
+        return {
+            p.name: p.default
+            for p in sig.parameters.values()
+            if p.name != "self" and p.default is not inspect.Parameter.empty
+        }
 
     @classmethod
     def from_state_dict(cls, state: dict[str, Any]) -> Learner:
