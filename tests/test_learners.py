@@ -21,6 +21,19 @@ CONFORMANCE_PARAMS = {
     "pgpe": [
         {"n_params": 4, "seed": 3},
         {"mu_init": [1.0, -2.0], "sigma_init": [0.5, 3.0], "rollouts": 3, "seed": 1},
+        {"n_params": 3, "optimizer": "adam", "fitness_shaping": "centered-ranks", "seed": 2},
+        {
+            "n_params": 3,
+            "optimizer": "clipup",
+            "max_speed": 0.3,
+            "sigma_max_change": 0.2,
+            "seed": 4,
+        },
+    ],
+    "cma": [
+        {"n_params": 4, "seed": 3},
+        {"mu_init": [1.0, -2.0, 0.5], "sigma_init": [0.5, 3.0, 1.0], "popsize": 6, "seed": 1},
+        {"n_params": 6, "diagonal": True, "seed": 2},
     ],
     "random-search": [
         {"n_params": 4, "seed": 3},
