@@ -164,3 +164,27 @@ def test_registered_and_validated():
         CMA(n_params=3, options={"CMA_active": [1]})
     opt = CMA(n_params=3, options={"CMA_active": False}, seed=0)
     assert opt._es.opts["CMA_active"] is False
+
+
+def test_interrupted_cartpole_run_resumes_bit_identically(tmp_path):
+    """Through experiments.run's checkpoints (the learner's state_dict)."""
+    from infomotiv import experiments
+
+    kw = dict(task="cartpole-swingup", learner="cma", learner_params={"sigma_init": 5.0},
+              irf=None, batches=24, seed=1, task_params={"controller": "B"})  # fmt: skip
+
+    def stop_at_15(done, total):
+        if done == 15:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        experiments.run(**kw, out=tmp_path, save_every=5, progress=stop_at_15)
+    assert list(tmp_path.glob("*.ckpt")), "no checkpoint was written"
+    seen = []
+    resumed = experiments.run(
+        **kw, out=tmp_path, save_every=5, progress=lambda done, total: seen.append(done)
+    )
+    assert seen[0] == 11  # continued from the checkpoint at batch 10
+    whole = experiments.run(**kw)
+    assert np.array_equal(resumed.r_ex, whole.r_ex) and np.array_equal(resumed.mu, whole.mu)
+    assert np.array_equal(resumed.sigma, whole.sigma)
