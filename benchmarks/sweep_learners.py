@@ -53,13 +53,14 @@ CELLS = [(None, 0.0), ("pi", 0.0125), ("entropy", 0.0125)]
 
 
 def configs(seeds: int, batches: int) -> list[dict]:
+    """Seed-major, so that a sweep cut short has the same seeds in every cell."""
     out = []
-    for label, (learner, lp) in LEARNERS.items():
-        b = batches
-        if learner == "cma":
-            b = round(batches * PGPE_EPISODES_PER_BATCH / CMA_POPSIZE)
-        for irf, gamma in CELLS:
-            for seed in range(seeds):
+    for seed in range(seeds):
+        for label, (learner, lp) in LEARNERS.items():
+            b = batches
+            if learner == "cma":
+                b = round(batches * PGPE_EPISODES_PER_BATCH / CMA_POPSIZE)
+            for irf, gamma in CELLS:
                 out.append(
                     {
                         "task": "cartpole-swingup",
