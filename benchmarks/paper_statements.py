@@ -109,9 +109,11 @@ def report(directory: Path) -> str:
     parts = [f"{sum(len(v) for k, v in groups.items() if k[0] == 'pi')} PI-cell runs, "
              f"{seeds[0]}-{seeds[-1]} runs per cell, {batches} batches per run, from "
              f"`{directory}` (the gamma = 0 runs are shared by both IRFs)."]  # fmt: skip
-    windows = {"early": (0, early, f"batches 1-{early}"),
-               "late": (late, batches, f"batches {late + 1}-{batches}"),
-               "final": (final_lo, batches, f"final: batches {final_lo + 1}-{batches}")}  # fmt: skip
+    windows = {
+        "early": (0, early, f"batches 1-{early}"),
+        "late": (late, batches, f"batches {late + 1}-{batches}"),
+        "final": (final_lo, batches, f"final: batches {final_lo + 1}-{batches}"),
+    }
     verdicts = []
     for irf, label in (("pi", "PI"), ("entropy", "entropy")):
         if (irf, 0.0) not in groups:

@@ -358,9 +358,7 @@ def _setup(
     irf_names = irf if isinstance(irf, list) else [irf]
     irf_fns = []
     for name in irf_names:
-        fn, est_name, est_params = _make_irf(
-            name, the_task, estimator, estimator_params, seed
-        )
+        fn, est_name, est_params = _make_irf(name, the_task, estimator, estimator_params, seed)
         irf_fns.append(fn)
     estimator, estimator_params = est_name, est_params
 
