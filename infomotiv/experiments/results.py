@@ -48,6 +48,8 @@ from typing import Any
 
 import numpy as np
 
+from . import store
+
 __all__ = [
     "Record", "load_records", "sweep_axes", "results", "cells", "tables", "to_json",
     "cell_table", "table_notes", "holm", "cliffs_delta", "bootstrap_ci", "first_reach",
@@ -97,34 +99,23 @@ def _is_record_name(path: Path) -> bool:
 
 
 def _read_record(meta_path: Path) -> Record | None:
-    """The record of ``meta_path`` (None if it is no run record); raises on damage."""
+    """The record of ``meta_path`` (None if it is no run record); raises on damage.
+
+    Reading is the results store's (:func:`.store.load_result`); this only
+    maps each logged IRF to its R_in.
+    """
     meta = json.loads(meta_path.read_text())
     if not isinstance(meta, dict) or "config" not in meta or "batches_done" not in meta:
         return None
-    config = meta["config"]
-    if not isinstance(config, dict):
-        raise ValueError("config is not an object")
-    npz = meta_path.with_suffix(".npz")
-    if not npz.exists():
-        raise ValueError(f"{npz.name} is missing")
-    done = int(meta["batches_done"])
-    with open(npz, "rb") as fh, np.load(fh, allow_pickle=False) as z:
-        r_ex = np.asarray(z["r_ex"], dtype=np.float64)
-        arrays = {
-            k[5:]: np.asarray(z[k], dtype=np.float64) for k in z.files if k.startswith("r_in_")
-        }
-        r_in = np.asarray(z["r_in"], dtype=np.float64) if "r_in" in z.files else None
-    if r_ex.ndim != 1 or len(r_ex) < done:
-        raise ValueError(f"r_ex has {r_ex.shape} values for {done} batches done")
-    irf = config.get("irf")
-    irfs = sorted(irf) if isinstance(irf, list) else [irf]
-    if r_in is not None and irfs[0] is not None:
-        arrays.setdefault(irfs[0], r_in)  # r_in is the first IRF's (sorted order)
-    complete = bool(meta.get("complete", done >= int(config.get("batches", done))))
+    res = store.load_result(meta_path)
+    irfs = sorted(res.config["irf"]) if isinstance(res.config.get("irf"), list) else None
+    first = irfs[0] if irfs else res.config.get("irf")
+    r_in = dict(res.r_in_by_irf)
+    if first is not None:
+        r_in.setdefault(first, res.r_in)  # r_in is the first IRF's (sorted order)
     return Record(
-        run_id=meta_path.stem, path=meta_path, config=config, complete=complete,
-        batches_done=done, wall_time=float(meta.get("wall_time", math.nan)),
-        r_ex=r_ex[:done], r_in={k: v[:done] for k, v in arrays.items()},
+        run_id=meta_path.stem, path=meta_path, config=res.config, complete=res.complete,
+        batches_done=res.batches_done, wall_time=res.wall_time, r_ex=res.r_ex, r_in=r_in,
     )  # fmt: skip
 
 

@@ -195,7 +195,8 @@ def _read_json(path: Path) -> Any:
 
 def _read_npz(path: Path) -> dict[str, np.ndarray]:
     try:
-        with np.load(path, allow_pickle=False) as z:
+        # our own handle: np.load leaves its file open when the zip is truncated
+        with open(path, "rb") as fh, np.load(fh, allow_pickle=False) as z:
             return {k: z[k] for k in z.files}
     except (zipfile.BadZipFile, EOFError, ValueError, OSError, KeyError) as exc:
         if isinstance(exc, FileNotFoundError):
