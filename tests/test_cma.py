@@ -103,6 +103,30 @@ def test_state_is_json_and_resumes_bit_identically(diagonal, pending):
     assert np.array_equal(whole.mu, resumed.mu) and np.array_equal(whole.sigma, resumed.sigma)
 
 
+def test_state_with_pycmas_bound_methods_resumes_bit_identically():
+    """pycma's alleviate_conditioning binds es._tfp / es._tfg into es.gp (met in
+    a 10000-batch cart-pole run): the state stores them as methods of the es."""
+    kw = {"n_params": 6, "seed": 2}
+    whole, part = CMA(**kw), CMA(**kw)
+    for o in (whole, part):
+        for _ in range(8):
+            t = o.ask()
+            o.tell(_f(t))
+        o._es.alleviate_conditioning(condition=1.0)  # force it: any condition number
+    assert part._es.gp.tf_geno.__self__ is part._es
+    state = part.state_dict()
+    _only_json_and_arrays(state)
+    resumed = CMA(**{**kw, "seed": 99})
+    resumed.load_state_dict(_json_roundtrip(state))
+    assert resumed._es.gp.tf_geno.__self__ is resumed._es
+    for _ in range(10):
+        a, b = whole.ask(), resumed.ask()
+        assert np.array_equal(a, b)
+        whole.tell(_f(a))
+        resumed.tell(_f(b))
+    assert np.array_equal(whole.mu, resumed.mu)
+
+
 def test_state_from_another_cma_version_is_refused():
     state = CMA(n_params=2, seed=0).state_dict()
     state["state"]["es"]["cma_version"] = "0.0.1"

@@ -20,8 +20,9 @@ shared references and the cycles pycma has, e.g. its logger's ``es``),
 ``{"__array": ndarray, "__id": i}``, ``{"__range": [start, stop, step]}`` (and
 ``__slice``), ``{"__np": "<f8", "value": x}`` (numpy
 scalars keep their type), ``{"__name": "module:qualname"}`` (a function or
-class) and ``{"__randn": True}`` (the learner's normal sampler, bound anew on
-decoding).
+class), ``{"__method": "module:Class.name", "self": ...}`` (a method of a
+``cma`` class bound to an object of the state) and ``{"__randn": True}``
+(the learner's normal sampler, bound anew on decoding).
 """
 
 from __future__ import annotations
@@ -82,6 +83,12 @@ def encode_es(es: Any, randn: Callable[..., np.ndarray]) -> dict[str, Any]:
             return {"__" + type(o).__name__: [o.start, o.stop, o.step]}
         if isinstance(o, tuple):
             return {"__tuple": [enc(v, f"{path}[{i}]") for i, v in enumerate(o)]}
+        if isinstance(o, types.MethodType) and isinstance(o.__func__, types.FunctionType):
+            # pycma binds its own methods into its state (alleviate_conditioning
+            # sets gp.tf_pheno / tf_geno = es._tfp / es._tfg)
+            name = _qualified(o.__func__)
+            _from_name(name, _CLASS_MODULES)
+            return {"__method": name, "self": enc(o.__self__, f"{path}.__self__")}
         if id(o) in memo:
             return {"__ref": memo[id(o)]}
         if isinstance(o, (types.FunctionType, types.BuiltinFunctionType, type)) or (
@@ -165,6 +172,11 @@ def decode_es(state: dict[str, Any], randn: Callable[..., np.ndarray]) -> Any:
             return tuple(dec(v) for v in t["__tuple"])
         if "__name" in t:
             return _from_name(t["__name"], _NAME_MODULES)
+        if "__method" in t:
+            func = _from_name(t["__method"], _CLASS_MODULES)
+            if not isinstance(func, types.FunctionType):
+                raise ValueError(f"malformed pycma state: {t['__method']} is not a function")
+            return types.MethodType(func, dec(t["self"]))
         if "__array" in t:
             a = memo[t["__id"]] = np.array(t["__array"], copy=True, order="K")
             return a
