@@ -24,8 +24,13 @@ nav:
       - Learners and combiners: learners.md
       - Cart-pole: cartpole.md
       - Hexapod: hexapod.md
-      - Hexapod learning curves: hexapod_learning.md
-      - Hexapod rescue learning curves: hexapod_rescue_learning.md
+      - "Hexapod locomotion: convergence": hexapod_converge.md
+      - "Hexapod: the pairwise IRF": hexapod_irf.md
+      - "Hexapod rescue: batches to threshold": hexapod_rescue_thresholds.md
+  - Experiments:
+      - Sweeps, sweep files, clusters: experiments.md
+      - Results, statistics, figures: results.md
+      - "The paper's experiments: status": reproduction.md
   - Benchmarks: benchmarks.md
   - How the docs are tested: docs-tests.md
 markdown_extensions:
