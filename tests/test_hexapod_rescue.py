@@ -42,8 +42,10 @@ def test_configuration_values(rescue):
     assert m.geom_friction[g, 0] == pytest.approx(2.4)
     c = hm.RESCUE
     assert c["contact_kp"] == pytest.approx(4000 / 3) and c["contact_kd"] == pytest.approx(10.0)
+    assert rescue.contacts == "ode"  # per-geom values: test_ode_contacts_in_the_model
+    old = tasks.get("hexapod-rescue", horizon=5, contacts="leg-mass").model
     np.testing.assert_allclose(
-        m.geom_solref[g],
+        old.geom_solref[g],
         [-c["contact_kp"] / c["contact_mass"], -c["contact_kd"] / c["contact_mass"]],
     )
     # trunk 0.5 kg (percentageBodyMass 0.5), no big box (useBigBox false)
@@ -193,3 +195,73 @@ def test_validation():
         tasks.get("hexapod-rescue", sensor_noise=-0.1)
     with pytest.raises(TypeError, match="big_box"):
         tasks.get("hexapod-rescue", big_box="yes")
+
+
+def test_ode_contact_reproduces_odes_contact_step():
+    """A sphere dropped on the floor with :func:`ode_contact` follows ODE's own
+    step for the LpzRobots contact: J v' = -ERP r / h - CFM f with
+    ERP = h kp / (h kp + kd), CFM = 1 / (h kp + kd) (substance.cpp), f >= 0."""
+    c = hm.RESCUE
+    kp, kd, h, mass, g, mu = c["contact_kp"], c["contact_kd"], 0.01, 0.05, 6.0, 2.4
+    K, B, d = hm.ode_contact(kp, kd, h, mass, mu)
+    xml = f"""<mujoco><option timestep="{h}" gravity="0 0 -{g}" cone="pyramidal"/>
+      <worldbody><geom type="plane" size="5 5 .1"/>
+      <body pos="0 0 0.3"><freejoint/><geom type="sphere" size="0.05" mass="{mass}"
+        priority="1" friction="{mu} 0.005 0.0001" solref="{-K!r} {-B!r}"
+        solimp="{d!r} {d!r} 0.001 0.5 2"/></body>
+      </worldbody></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    assert 1 / m.body_invweight0[1, 0] == pytest.approx(mass)
+    data = mujoco.MjData(m)
+    erp, cfm = h * kp / (h * kp + kd), 1 / (h * kp + kd)
+    z, v = 0.3, 0.0
+    touched = 0
+    for _ in range(150):
+        mujoco.mj_step(m, data)
+        r = z - 0.05  # signed distance at the start of the step
+        v_free = v - h * g
+        # ODE: f = -(v' + erp r / h) / cfm with v' = v_free + h f / m, f >= 0
+        f = max(0.0, -(v_free + erp * r / h) / (cfm + h / mass)) if r < 0 else 0.0
+        v = v_free + h * f / mass
+        z += h * v
+        touched += f > 0
+        assert data.qpos[2] == pytest.approx(z, abs=1e-9)
+    assert touched > 20  # it landed and came to rest in contact
+    # at rest the depth is ODE's static f / kp = m g / kp
+    assert 0.05 - z == pytest.approx(mass * g / kp, rel=1e-3)
+
+
+def test_ode_contacts_in_the_model():
+    """contacts="ode": every robot geom carries ode_contact on its body's mass;
+    world geoms defer to it (priority), and the standing robot obeys ODE's
+    static law depth = normal force / kp at each contact."""
+    task = tasks.get("hexapod-rescue", horizon=5, contacts="ode", sensor_noise=0.0)
+    m = task.model
+    c = hm.RESCUE
+    for gid in range(m.ngeom):
+        b = m.geom_bodyid[gid]
+        if m.body_rootid[b] != task._torso:
+            assert m.geom_priority[gid] == 0
+            continue
+        K, B, d = hm.ode_contact(
+            c["contact_kp"],
+            c["contact_kd"],
+            c["timestep"],
+            1 / m.body_invweight0[b, 0],
+            c["friction"],
+        )
+        assert m.geom_priority[gid] == 1
+        np.testing.assert_allclose(m.geom_solref[gid], [-K, -B], rtol=1e-5)
+        np.testing.assert_allclose(m.geom_solimp[gid, :2], [d, d], rtol=1e-5)
+    # stand with theta = 0 for 2 s, then compare each contact's depth with f / kp
+    task2 = tasks.get("hexapod-rescue", horizon=100, contacts="ode", sensor_noise=0.0)
+    data = None
+    for data in task2.rollout(np.zeros(156)):  # noqa: B007 (the last state is used)
+        pass
+    f = np.zeros(6)
+    assert data.ncon >= 3
+    for i in range(data.ncon):
+        mujoco.mj_contactForce(m, data, i, f)
+        assert -data.contact[i].dist == pytest.approx(f[0] / c["contact_kp"], rel=0.05, abs=2e-4)
+    with pytest.raises(ValueError, match="contacts"):
+        tasks.get("hexapod-rescue", contacts="hard")

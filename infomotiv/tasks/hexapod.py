@@ -466,6 +466,10 @@ class HexapodRescue(_HexapodTask):
         Add LpzRobots' ``useBigBox`` (off in the source configuration): a
         2 x 1 x 1 m box on the trunk, drawn half-transparent, colliding with
         floor and walls.
+    contacts : {"ode", "leg-mass"}
+        How LpzRobots' contact spring reaches MuJoCo (:func:`hexapod_models.rescue_xml`):
+        "ode" (default) reproduces ODE's contact step per robot geom on its
+        body's mass; "leg-mass" (the model before) divides it by the mass per leg.
     """
 
     name = "hexapod-rescue"
@@ -486,7 +490,11 @@ class HexapodRescue(_HexapodTask):
         start_noise: float = 0.0,
         sensor_noise: float = hm.RESCUE["sensor_noise"],
         big_box: bool = False,
+        contacts: str = "ode",
     ) -> None:
+        if contacts not in hm.RESCUE_CONTACTS:
+            raise ValueError(f"contacts must be one of {hm.RESCUE_CONTACTS}, got {contacts!r}")
+        self.contacts = contacts
         self.wall_height = check_real(wall_height, "wall_height", minimum=0.0, maximum=1.0)
         self.trap_radius = check_real(trap_radius, "trap_radius", minimum=1.0, maximum=50.0)
         self.sensor_noise = check_real(sensor_noise, "sensor_noise", minimum=0.0, maximum=1.0)
@@ -494,7 +502,7 @@ class HexapodRescue(_HexapodTask):
             raise TypeError(f"big_box must be True or False, got {big_box!r}")
         self.big_box = bool(big_box)
         c = hm.RESCUE
-        xml = hm.rescue_xml(self.wall_height, self.trap_radius, self.big_box)
+        xml = hm.rescue_xml(self.wall_height, self.trap_radius, self.big_box, contacts)
         self._build(xml, c["control_dt"], horizon, start_noise)
         self.paper_batches = {0.0: 5000, 0.1: 7000, 0.2: 35000}.get(self.wall_height)
         self.sensor_names = tuple(f"{leg}_{j}" for leg in hm.LEGS for j in ("ud", "fb"))

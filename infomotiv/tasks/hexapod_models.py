@@ -37,6 +37,7 @@ foot forward (protraction); FTi (locomotion) / ``ud`` (rescue) positive lifts it
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
@@ -45,6 +46,8 @@ __all__ = [
     "LOCOMOTION",
     "RESCUE",
     "locomotion_xml",
+    "RESCUE_CONTACTS",
+    "ode_contact",
     "rescue_xml",
 ]
 
@@ -357,9 +360,13 @@ RESCUE = {
     "friction": 2.4,
     "contact_kp": 100 * 20 * 40 / (20 + 40),
     "contact_kd": 50 * ((1 - 0.95) * 40 + (1 - 0.5) * 20) / (20 + 40),
-    # MuJoCo scales a contact's reference acceleration by the constraint's
-    # inverse mass: kp and kd are divided by the robot's mass per leg
-    # (chosen) to give solref's stiffness (1/s^2) and damping (1/s).
+    # ODE applies kp, kd per contact point as a force on whatever mass the
+    # contact meets; MuJoCo's solref / solimp act on accelerations.
+    # contacts="ode" (default): each robot geom gets the exact image of ODE's
+    # implicit contact step on its body's mass (see :func:`ode_contact`).
+    # contacts="leg-mass" (the model before): kp and kd divided by the robot's
+    # mass per leg (chosen) as solref's stiffness and damping, MuJoCo's
+    # default solimp.
     "contact_mass": _MASS / 6,
     # Playground wall thickness 0.2 m (main.cpp:88 Playground(8, 0.2, 1)).
     "wall_thickness": 0.2,
@@ -376,8 +383,49 @@ def _tilt(u: np.ndarray, down_angle: float) -> np.ndarray:
     )
 
 
+def ode_contact(
+    kp: float, kd: float, h: float, mass: float, friction: float | None = None
+) -> tuple[float, float, float]:
+    """MuJoCo (stiffness, damping, impedance) that reproduce one ODE soft contact.
+
+    ODE (``Substance::getSurfaceParams``) sets ERP = h kp / (h kp + kd) and
+    CFM = 1 / (h kp + kd); its step then solves J v' = -ERP r / h - CFM f, i.e.
+    f = -kp r - (kd + h kp) v' (r the signed distance, v' the new normal
+    velocity): an implicit spring-damper, a force whatever the mass. On a
+    contact of mass m, with v' = v + h (a0 + f / m), that is::
+
+        a = (1 - d) a0 - B v - K r,   c = h (kd + h kp) / m,   d = c / (1 + c),
+        K = kp / (m (1 + c)),   B = (kd + h kp) / (m (1 + c))
+
+    which is MuJoCo's soft constraint a = (1 - d) a0 + d a_ref with solimp
+    dmin = dmax = d and a direct solref (-K, -B): MuJoCo scales a direct
+    stiffness by d / dmax^2 and damping by 1 / dmax, so d a_ref = -B v - K r,
+    and its regulariser R = (1 - d) / d / m (m = 1 / ``body_invweight0``).
+
+    With a pyramidal friction cone of coefficient ``friction`` = mu, MuJoCo
+    splits the contact into 4 edges with R_edge = 2 mu^2 (1 + mu^2) (1 - d')
+    / d' / m each, so the normal force sees R_edge / 4: the impedance d' is
+    chosen so that R_edge / 4 = (1 - d) / d / m, and K, B scaled by d' / d to
+    keep a_ref (the image is then exact for a contact without tangential
+    load; for mu = 1 it is the cone-free one).
+
+    Returns
+    -------
+    K (1/s^2), B (1/s), d (``solimp[0:2]``)
+    """
+    c = h * (kd + h * kp) / mass
+    K, B, d = kp / (mass * (1 + c)), (kd + h * kp) / (mass * (1 + c)), c / (1 + c)
+    if friction is None:
+        return K, B, d
+    rho = 2.0 / (c * friction**2 * (1 + friction**2))  # (1 - d') / d'
+    d_edge = 1.0 / (1.0 + rho)
+    return K * d_edge / d, B * d_edge / d, d_edge
+
+
 def _rescue_header(c: dict) -> str:
     # ODE's contacts: friction pyramid (dContactApprox1), soft spring-damper
+    # (contacts="ode" overrides solref / solimp per robot geom, priority 1: a
+    # contact with a world geom then takes the robot geom's parameters alone)
     k = c["contact_kp"] / c["contact_mass"]
     b = c["contact_kd"] / c["contact_mass"]
     return f"""<mujoco model="hexapod-rescue">
@@ -402,8 +450,15 @@ def _rescue_header(c: dict) -> str:
 """
 
 
+#: contact models of :func:`rescue_xml`
+RESCUE_CONTACTS = ("ode", "leg-mass")
+
+
 def rescue_xml(
-    wall_height: float = 0.0, trap_radius: float | None = None, big_box: bool = False
+    wall_height: float = 0.0,
+    trap_radius: float | None = None,
+    big_box: bool = False,
+    contacts: str = "ode",
 ) -> str:
     """MJCF of the LpzRobots hexapod in a square trap (see :data:`RESCUE`).
 
@@ -415,7 +470,8 @@ def rescue_xml(
     is set every physics step by the task), 6 ankle velocity servos (likewise),
     6 knee and 4 whisker springs (``general`` actuators: torque
     clip(-KP (q + KD qdot), +-KP), no control input). Sensors: the 12 hip
-    joint angles (``jointpos``).
+    joint angles (``jointpos``). Contacts: LpzRobots' spring and damper
+    (``contact_kp``, ``contact_kd``), see ``contacts``.
 
     Parameters
     ----------
@@ -428,7 +484,53 @@ def rescue_xml(
         Add LpzRobots' ``useBigBox`` box on the trunk (off in the source
         configuration). Drawn half-transparent, it collides with the floor and
         walls as in LpzRobots (robot geoms never collide with each other).
+    contacts : {"ode", "leg-mass"}
+        "ode" (default): per robot geom, :func:`ode_contact` on the mass
+        1 / ``body_invweight0`` of its body (MuJoCo's own constraint-mass
+        estimate, at the initial pose) and the friction pyramid's mu: ODE's
+        contact step reproduced for a contact on that mass. "leg-mass" (the
+        model before, for comparison): solref (-kp / m, -kd / m) with m the
+        robot's mass per leg (1/6 kg) and MuJoCo's default solimp on every
+        geom; with mu = 2.4 its pyramid makes it mu^2 (1 + mu^2) / 2 = 19.5x
+        softer at rest than the solref suggests.
     """
+    import mujoco
+
+    if contacts not in RESCUE_CONTACTS:
+        raise ValueError(f"contacts must be one of {RESCUE_CONTACTS}, got {contacts!r}")
+    c = RESCUE
+    xml = _rescue_mjcf(wall_height, trap_radius, big_box)
+    if contacts == "leg-mass":
+        return xml
+    m = mujoco.MjModel.from_xml_string(xml)
+    attrs = {}
+    torso = m.body("torso").id
+    for g in range(m.ngeom):
+        b = m.geom_bodyid[g]
+        if m.body_rootid[b] != torso:
+            continue
+        k, damp, d = ode_contact(
+            c["contact_kp"],
+            c["contact_kd"],
+            c["timestep"],
+            1.0 / m.body_invweight0[b, 0],
+            c["friction"],
+        )
+        attrs[m.geom(g).name] = (
+            f'solref="{-k:.6g} {-damp:.6g}" solimp="{d:.6g} {d:.6g} 0.001 0.5 2" priority="1"'
+        )
+
+    def add(match: re.Match) -> str:
+        name = match.group(1)
+        return match.group(0) + (" " + attrs[name] if name in attrs else "")
+
+    return re.sub(r'<geom name="(\w+)"', add, xml)
+
+
+def _rescue_mjcf(
+    wall_height: float = 0.0, trap_radius: float | None = None, big_box: bool = False
+) -> str:
+    """The MJCF of :func:`rescue_xml` before its per-geom contact parameters."""
     c = RESCUE
     r = c["trap_radius"] if trap_radius is None else float(trap_radius)
     sf = c["stop_factor"]
