@@ -265,3 +265,56 @@ def test_ode_contacts_in_the_model():
         assert -data.contact[i].dist == pytest.approx(f[0] / c["contact_kp"], rel=0.05, abs=2e-4)
     with pytest.raises(ValueError, match="contacts"):
         tasks.get("hexapod-rescue", contacts="hard")
+
+
+def _depths(task, theta, seed=1):
+    """Deepest penetration (-d.contact.dist, m) of the feet, the trunk and any
+    robot geom over every physics state of an episode (2 per control step: the
+    contacts of the last step and, via mj_fwdPosition, of the state after it)."""
+    m = task.model
+    feet = {m.geom(f"{leg}_tarsus").id for leg in hm.LEGS}
+    trunk = m.geom("torso").id
+    deepest = {"foot": 0.0, "trunk": 0.0, "any": 0.0}
+    for d in task.rollout(theta, seed):
+        for _ in range(2):
+            for c in d.contact[: d.ncon]:
+                depth, g = -float(c.dist), set(c.geom)
+                deepest["any"] = max(deepest["any"], depth)
+                if g & feet:
+                    deepest["foot"] = max(deepest["foot"], depth)
+                if trunk in g:
+                    deepest["trunk"] = max(deepest["trunk"], depth)
+            mujoco.mj_fwdPosition(m, d)  # contacts of the current state; trajectory unchanged
+    deepest["xy"] = d.qpos[:2].copy()
+    return deepest
+
+
+def test_standing_robot_contacts_are_plausible():
+    """theta = 0: the robot stands on its feet (LpzRobots' contacts through
+    ode_contact), feet < 1 cm deep, trunk off the floor."""
+    task = tasks.get("hexapod-rescue", horizon=150)
+    d = _depths(task, np.zeros(156))
+    assert d["foot"] < 0.01 and d["any"] < 0.01
+    assert d["trunk"] == 0.0
+    # the contact read-out leaves the episode as evaluate has it
+    np.testing.assert_array_equal(d["xy"], task.evaluate(np.zeros(156), seed=1).info["xy"])
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 11 open: LpzRobots' hip servos drive legs into the floor at up to "
+    "10-20 m/s, 10-20 cm per 0.01 s step, before any contact acts (docs/hexapod.md)",
+)
+def test_learned_and_random_gaits_contacts_are_plausible():
+    """The issue's acceptance: foot penetration < 1 cm and the trunk never below
+    the floor, on a PGPE-improved controller (tests/data/rescue_pgpe_theta.npy,
+    docs/hexapod.md) and on random ones."""
+    from pathlib import Path
+
+    task = tasks.get("hexapod-rescue", wall_height=0.0)
+    learned = np.load(Path(__file__).parent / "data" / "rescue_pgpe_theta.npy")
+    rng = np.random.default_rng(0)
+    for theta in [learned, *rng.normal(0, 2, (2, 156))]:
+        d = _depths(task, theta)
+        assert d["foot"] < 0.01
+        assert d["trunk"] < 0.01
