@@ -166,8 +166,10 @@ def bench_rescue_old_new(repeat: int) -> list[tuple]:
     rows = []
     for h in (0.0, 0.2):
         old, new = LegacyRescue(h), tasks.get("hexapod-rescue", wall_height=h)
+        legmass = tasks.get("hexapod-rescue", wall_height=h, contacts="leg-mass")
         fns = {
             "old": lambda t=old: [t.evaluate(x) for x in thetas],
+            "legmass": lambda t=legmass: [t.evaluate(x, seed=i) for i, x in enumerate(thetas)],
             "new": lambda t=new: [t.evaluate(x, seed=i) for i, x in enumerate(thetas)],
         }
         cpu = {k: np.inf for k in fns}
@@ -175,8 +177,13 @@ def bench_rescue_old_new(repeat: int) -> list[tuple]:
             for k, fn in fns.items():
                 cpu[k] = min(cpu[k], timed(fn)[1])
         eps = {k: len(thetas) / cpu[k] for k in fns}
-        steps = {"old": old.horizon * old.n_substeps, "new": new.horizon * new.n_substeps}
-        for k, label in (("old", "old model (before issue 11)"), ("new", "new model")):
+        n_new = new.horizon * new.n_substeps
+        steps = {"old": old.horizon * old.n_substeps, "legmass": n_new, "new": n_new}
+        for k, label in (
+            ("old", "old model (before issue 11)"),
+            ("legmass", 'new model, contacts="leg-mass"'),
+            ("new", 'new model, contacts="ode" (default)'),
+        ):
             rows.append((f"h = {h:g}", label, eps[k], eps[k] * steps[k], eps[k] / eps["old"]))
     # everything but the physics (mj_step a no-op), in % of a new episode (CPU)
     orig = mujoco.mj_step
@@ -195,8 +202,9 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", help="write the markdown table here too")
+    ap.add_argument("--rescue-only", action="store_true", help="skip the locomotion rows")
     args = ap.parse_args()
-    cases = [("hexapod-locomotion", {}, handset_cpg_theta())]
+    cases = [] if args.rescue_only else [("hexapod-locomotion", {}, handset_cpg_theta())]
     rows = []
     for name, params, theta in cases:
         rows += bench_task(name, params, theta, args.repeat)
