@@ -303,7 +303,8 @@ def test_standing_robot_contacts_are_plausible():
 @pytest.mark.xfail(
     strict=True,
     reason="issue 11 open: LpzRobots' hip servos drive legs into the floor at up to "
-    "10-20 m/s, 10-20 cm per 0.01 s step, before any contact acts (docs/hexapod.md)",
+    "20 m/s (up to 20 cm per 0.01 s step before a contact acts) and its 1333 N/m "
+    "contacts are soft (trunk 2-4 cm deep in falls): docs/hexapod.md, Contacts",
 )
 def test_learned_and_random_gaits_contacts_are_plausible():
     """The issue's acceptance: foot penetration < 1 cm and the trunk never below
