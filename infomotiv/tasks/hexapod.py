@@ -195,13 +195,7 @@ class _HexapodTask(Task):
         self._check_stable(d)
         if extra:
             rec[:, 12:] = rec[:, 12:] > 0.0  # binary foot contact
-        pos = d.qpos[self._root : self._root + 3]
-        xy = np.array(pos[:2])
-        return Episode(
-            r_ex=self._r_ex(xy),
-            sensors=rec,
-            info={"xy": xy, "torso_z": float(pos[2]), "time": float(d.time)},
-        )
+        return self._finish(d, rec)
 
     def rollout(self, theta: Any, seed: int = 0) -> Iterator[mujoco.MjData]:
         """The episode of :meth:`evaluate` step by step, for rendering and inspection.
@@ -231,6 +225,16 @@ class _HexapodTask(Task):
             mujoco.mj_step(m, d, self.n_substeps)
             yield d
         self._check_stable(d)
+
+    def _finish(self, d: mujoco.MjData, rec: np.ndarray) -> Episode:
+        """The episode's record: R_ex of the torso's final position, the sensors."""
+        pos = d.qpos[self._root : self._root + 3]
+        xy = np.array(pos[:2])
+        return Episode(
+            r_ex=self._r_ex(xy),
+            sensors=rec,
+            info={"xy": xy, "torso_z": float(pos[2]), "time": float(d.time)},
+        )
 
     def _check_stable(self, d: mujoco.MjData) -> None:
         counts = d.warning.number
@@ -490,13 +494,7 @@ class HexapodLocomotion(_HexapodTask):
             row[12:] = sdata[12:]
         self._check_stable(d)
         rec[:, 12:] = rec[:, 12:] > 0.0  # binary foot contact
-        pos = d.qpos[self._root : self._root + 3]
-        xy = np.array(pos[:2])
-        return Episode(
-            r_ex=self._r_ex(xy),
-            sensors=rec,
-            info={"xy": xy, "torso_z": float(pos[2]), "time": float(d.time)},
-        )
+        return self._finish(d, rec)
 
     def rollout(self, theta: Any, seed: int = 0) -> Iterator[mujoco.MjData]:
         """The episode of :meth:`evaluate`, yielding a fresh MjData after every iteration."""
@@ -708,13 +706,7 @@ class HexapodRescue(_HexapodTask):
         for _ in self._trajectory(theta, seed, m, d, rec):
             pass
         self._check_stable(d)
-        pos = d.qpos[self._root : self._root + 3]
-        xy = np.array(pos[:2])
-        return Episode(
-            r_ex=self._r_ex(xy),
-            sensors=rec,
-            info={"xy": xy, "torso_z": float(pos[2]), "time": float(d.time)},
-        )
+        return self._finish(d, rec)
 
     def rollout(self, theta: Any, seed: int = 0) -> Iterator[mujoco.MjData]:
         """The episode of :meth:`evaluate` step by step (same trajectory).
