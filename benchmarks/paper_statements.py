@@ -78,14 +78,18 @@ def _window_stats(groups, irf: str, lo: int, hi: int) -> list[dict]:
 
 
 def _verdict(rows: list[dict], gammas: tuple[float, ...], sign: int) -> str:
-    """Supported if every named cell differs in direction ``sign`` with p_Holm < 0.05."""
+    """Supported if every named cell differs in direction ``sign`` with p_Holm < 0.05;
+    also says in how many named cells the opposite holds at that level."""
     named = [r for r in rows if r["gamma"] in gammas]
     if len(named) < len(gammas):
         return "not yet testable (cells missing)"
     hits = [np.sign(r["delta"]) == sign and r["p_holm"] < 0.05 for r in named]
-    if all(hits):
-        return "supported"
-    return "partly supported" if any(hits) else "not supported"
+    opposite = sum(np.sign(r["delta"]) == -sign and r["p_holm"] < 0.05 for r in named)
+    verdict = "supported" if all(hits) else "partly supported" if any(hits) else "not supported"
+    if opposite:
+        side = "lower" if sign > 0 else "higher"
+        verdict += f"; significantly {side} than gamma = 0 in {opposite} of {len(named)}"
+    return verdict
 
 
 def _table(rows: list[dict]) -> str:
@@ -127,9 +131,8 @@ def report(directory: Path) -> str:
                  _verdict(stats["early"], GAMMAS, +1)),
                 ("PI-2: after ~5000 batches gamma = 1.25 % stays above gamma = 0",
                  _verdict(stats["late"], (0.0125,), +1)),
-                ("PI-3 (final R_ex differs from gamma = 0; the paper: not significant)",
-                 _verdict(stats["final"], GAMMAS, +1) + " (higher) / "
-                 + _verdict(stats["final"], GAMMAS, -1) + " (lower)"),
+                ("PI-3: final R_ex of gamma > 0 above gamma = 0 (the paper: not significantly)",
+                 _verdict(stats["final"], GAMMAS, +1)),
             ]  # fmt: skip
         else:
             verdicts += [
