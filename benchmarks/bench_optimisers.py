@@ -212,11 +212,14 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--no-cartpole", action="store_true")
+    ap.add_argument("--no-functions", action="store_true")
+    ap.add_argument("--episodes", type=int, default=12000,
+                    help="cart-pole budget per run (40000 = 10000 PGPE batches of 4)")  # fmt: skip
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     seeds = range(args.seeds)
     results: dict = {"functions": {}, "cartpole": {}}
-    for pname, (f, x0, sigma0, budget) in PROBLEMS.items():
+    for pname, (f, x0, sigma0, budget) in ({} if args.no_functions else PROBLEMS).items():
         print(f"\n{pname} (budget {budget} evaluations, target f < {TARGET:g}, {args.seeds} seeds)")
         print("| learner | solved | median evals to target | median best f | ms per 1000 evals |")
         print("| --- | ---: | ---: | ---: | ---: |")
@@ -236,11 +239,11 @@ def main() -> None:
                 f"{row['median_best']:.2g} | {row['ms_per_1000']:.0f} |"
             )
     if not args.no_cartpole:
-        print("\ncart-pole swing-up B, 12000 episodes: mean R_ex over the last 10 %")
+        print(f"\ncart-pole swing-up B, {args.episodes} episodes: mean R_ex over the last 10 %")
         print("| learner | R_ex per seed | mean | s per run |")
         print("| --- | --- | ---: | ---: |")
         for lname, make in cartpole_learners().items():
-            runs = [cartpole(make, s) for s in seeds]
+            runs = [cartpole(make, s, args.episodes) for s in seeds]
             vals = [r["r_ex_last10"] for r in runs]
             results["cartpole"][lname] = {"r_ex": vals, "s": [r["s"] for r in runs]}
             print(
