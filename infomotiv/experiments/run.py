@@ -61,7 +61,8 @@ PAPER_BATCHES = 10000
 #: seconds the first batch may take before "compiling (first run only)" is shown
 _COMPILE_NOTICE_AFTER = 2.0
 
-_jsonable = store.jsonable  # kept for callers of the earlier private name
+#: run() arguments that do not change a run's numbers (not in its configuration)
+RUN_OPTIONS = ("out", "save_every", "progress", "resume", "threads", "wait")
 
 
 def _accepts(factory: Any, name: str) -> bool:
@@ -378,7 +379,7 @@ def run_config(**kwargs: Any) -> dict[str, Any]:
     Its :func:`run_id` names the record, so a sweep can see which runs a
     results folder already holds.
     """
-    for k in ("out", "save_every", "progress", "resume", "threads", "wait"):
+    for k in RUN_OPTIONS:
         kwargs.pop(k, None)
     unknown = set(kwargs) - set(_RUN_DEFAULTS)
     if unknown:
@@ -387,9 +388,7 @@ def run_config(**kwargs: Any) -> dict[str, Any]:
 
 
 _RUN_DEFAULTS = {
-    k: p.default
-    for k, p in inspect.signature(run).parameters.items()
-    if k not in ("out", "save_every", "progress", "resume", "threads", "wait")
+    k: p.default for k, p in inspect.signature(run).parameters.items() if k not in RUN_OPTIONS
 }
 
 

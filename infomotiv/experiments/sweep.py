@@ -30,14 +30,12 @@ from typing import Any
 from .. import tasks
 from . import engines as engines_mod
 from . import store
-from .run import RunResult, run, run_config
+from .run import RUN_OPTIONS, RunResult, run, run_config
 
 __all__ = ["grid", "sweep", "load_sweep", "share_gamma0", "flatten"]
 
 # run() arguments that are dicts by nature: a dict there is a value, not an axis
 _DICT_ARGS = ("task_params", "learner_params", "estimator_params", "combiner_params")
-# run() arguments that do not change a run's numbers (not axes, not in the manifest)
-_NOT_SETTINGS = ("out", "progress", "threads", "wait", "save_every", "resume")
 
 
 def grid(**axes: Any) -> list[dict[str, Any]]:
@@ -106,11 +104,11 @@ def share_gamma0(configs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
 def _axes_and_fixed(
     items: Sequence[Mapping[str, Any]], names: Iterable[str]
 ) -> tuple[list[str], dict[str, Any]]:
-    flat = [{k: v for k, v in flatten(c).items() if k not in _NOT_SETTINGS} for c in items]
+    flat = [{k: v for k, v in flatten(c).items() if k not in RUN_OPTIONS} for c in items]
     keys: list[str] = []
     for f in flat:
         keys += [k for k in f if k not in keys]
-    axes = [n for n in names if n not in _NOT_SETTINGS]
+    axes = [n for n in names if n not in RUN_OPTIONS]
     fixed = {}
     for k in keys:
         values = {_canon(f.get(k, "<default>")) for f in flat}
