@@ -79,6 +79,23 @@ paper's own caveat for PI, that the final differences "are not significant"
 within ~1000 batches and then falls slowly (its exploration, then
 exploitation).""",
     ),
+    "cartpole-A": (
+        20,
+        """\
+Controller A (one hidden neuron, 13 parameters; our reading of Pasemann's
+evolved structure, as the paper's figure is not in its source) never learns
+to balance in 10000 batches: no run of any cell has a 50-batch mean of R_ex
+reaching 1000, and the final R_ex of every cell is 250-262 (medians
+249-253), what a pole turning over earns by passing the upright window
+(see [cartpole.md](cartpole.md), the threshold). So the IRF has nothing to
+speed up here. Early (batches 1-4000) the IRF cells sit a few units above
+gamma = 0 for the typical run (Cliff's delta +0.00 to +0.34, none
+significant); late (batches 5001-10000) they sit below it (delta -0.23 to
+-0.54), significantly after Holm for entropy at every gamma and for PI at
+5 %; on the means no cell differs after Holm. None of the paper's
+controller-B statements carries over to A; the paper, which shows A's
+curves, does not discuss them.""",
+    ),
 }
 
 STATIC_ROWS = """\
@@ -177,10 +194,18 @@ def main() -> None:
                 else f" *(written at {whole} whole seeds)*"
             )
             reading = f"**Reading.**{stale} {text}\n\n"
+        controller = exp.folder.split("-")[1]
+        heading, applied = "The paper's statements, tested", ""
+        if controller != "B":
+            heading = f"The paper's controller-B statements, tested on controller {controller}"
+            applied = (
+                f" Here they are applied to controller {controller}, of which the paper "
+                "shows the curves but says nothing: whether its finding carries over."
+            )
         sections.append(
             f"## {exp.title}\n\nFolder `{folder}`; command `{exp.command}` (a folder "
             "written seed-major holds whole seeds while it grows).\n\n"
-            f"{reading}### The paper's statements, tested\n\n{STATEMENTS_INTRO}\n\n"
+            f"{reading}### {heading}\n\n{STATEMENTS_INTRO}{applied}\n\n"
             f"{verdict_table}\n\n"
             + "\n\n".join(parts)
             + f"\n\n### Cell table and figure\n\n{table}"
