@@ -96,6 +96,25 @@ significant); late (batches 5001-10000) they sit below it (delta -0.23 to
 controller-B statements carries over to A; the paper, which shows A's
 curves, does not discuss them.""",
     ),
+    "cartpole-C": (
+        20,
+        """\
+With controller C (B plus hidden self-connections) the IRF clearly hurts.
+Final R_ex: 719 at gamma = 0 (median 461; 2 of 20 runs reach the 1000 line)
+against 341-545 with PI and 291-328 with entropy. The typical run is
+significantly worse with the IRF in every late cell (PI: Cliff's delta
+-0.46 to -0.72; entropy: -0.72 to -0.92, p_Holm <= 1e-4), and with entropy
+already in batches 1-4000 (delta -0.42 to -0.56); for entropy the means
+differ too, in every window and at every gamma, against the paper's "any
+gamma > 0 speeds up the learning and improves the overall performance".
+The R_in panels suggest why: balancing concentrates the pole angle near
+upright, which lowers its entropy (and its one-step PI), so an IRF of the
+pole angle pays for the spinning the ERF has to leave. Most visibly for
+entropy: the gamma = 0 curve drops from 0.97 to 0.90 near batch 3500, when
+its best runs start to balance, while the IRF runs stay at 0.96-0.98 and
+their R_ex near what spinning earns. The paper shows C's curves without
+discussing them.""",
+    ),
 }
 
 STATIC_ROWS = """\
