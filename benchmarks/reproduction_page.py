@@ -26,6 +26,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 import figure_paper  # noqa: E402
 import paper_statements  # noqa: E402
 
+from infomotiv import experiments  # noqa: E402
 from infomotiv._io import write_text  # noqa: E402
 from infomotiv.experiments.results import load_records  # noqa: E402
 
@@ -180,6 +181,43 @@ def _status(exp: Experiment, records: list) -> tuple[str, int]:
     return text + f" | {time_text}", len(whole)
 
 
+GLANCE_HEAD = """\
+## At a glance
+
+Final R_ex (mean over the last 1000 batches of a run) per cell; "typical
+run" counts the gamma > 0 cells whose final R_ex differs from gamma = 0 by
+the two-sided Mann-Whitney U with p_Holm < 0.05 (Holm over the folder's 8
+gamma > 0 cells; the statement tests below use their own windows and
+families). Runs reaching 1000: the 50-batch moving mean of R_ex (swung up
+and balanced).
+
+| experiment | runs per cell | gamma = 0: final R_ex mean (median), runs reaching 1000 | gamma > 0 cells: final R_ex means, PI / entropy | typical run with the IRF: lower / higher / no difference (of 8) |
+|---|---|---|---|---|
+"""  # noqa: E501
+
+
+def _glance(exp: Experiment, folder: Path) -> str:
+    """One row of the at-a-glance table, from the folder's cell table."""
+    c = experiments.cells(folder)
+    ref = c[c["gamma"] == 0].iloc[0]
+    reached = next(iter(ref["n_reached"].values()), None)
+    on = c[c["gamma"] > 0]
+    means = []
+    for irf in ("pi", "entropy"):
+        m = on[on["irf"] == irf]["r_ex_final_mean"]
+        means.append(f"{m.min():.0f}-{m.max():.0f}" if len(m) else "-")
+    sig = on["p_holm"] < 0.05
+    lower = int((sig & (on["effect_size"] < 0)).sum())
+    higher = int((sig & (on["effect_size"] > 0)).sum())
+    n = sorted(set(c["n_runs"]))
+    per_cell = f"{n[0]}" if len(n) == 1 else f"{n[0]}-{n[-1]}"
+    return (
+        f"| {exp.title} | {per_cell} | {ref['r_ex_final_mean']:.0f} "
+        f"({ref['r_ex_final_median']:.0f}), {reached} of {ref['n_runs']} | "
+        f"{means[0]} / {means[1]} | {lower} / {higher} / {len(on) - lower - higher} |"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=Path, required=True, help="folder holding the sweep folders")
@@ -187,7 +225,7 @@ def main() -> None:
     ap.add_argument("--img", type=Path, default=Path("docs/img"), help="where the PNGs go")
     args = ap.parse_args()
 
-    rows, sections = [], []
+    rows, sections, glance = [], [], []
     for exp in EXPERIMENTS:
         folder = args.runs / exp.folder
         records = load_records(folder, complete_only=True) if folder.is_dir() else []
@@ -199,6 +237,7 @@ def main() -> None:
         rows.append(f"| {exp.title} | `{exp.command}` | {scale} | {status} |")
         if whole == 0:  # no cell comparison yet: the status row only
             continue
+        glance.append(_glance(exp, folder))
         png = args.img / f"{exp.folder.replace('-', '_')}_full.png"
         table = figure_paper.section(folder, png, table=args.out)
         parts, verdicts = paper_statements.analyse(folder)
@@ -244,7 +283,8 @@ def main() -> None:
         "machine shared by several jobs (a 10000-batch cart-pole run takes 13-15 s on an "
         "idle core, up to ~100 s under load), so it overstates the CPU time.\n\n"
     )
-    page = HEAD + "\n".join(rows) + "\n" + STATIC_ROWS + notes + "\n\n".join(sections)
+    at_a_glance = GLANCE_HEAD + "\n".join(glance) + "\n\n" if glance else ""
+    page = HEAD + "\n".join(rows) + "\n" + STATIC_ROWS + notes + at_a_glance + "\n\n".join(sections)
     write_text(args.out, page)
     print(f"wrote {args.out}")
 
