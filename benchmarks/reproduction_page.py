@@ -116,6 +116,23 @@ its best runs start to balance, while the IRF runs stay at 0.96-0.98 and
 their R_ex near what spinning earns. The paper shows C's curves without
 discussing them.""",
     ),
+    "cartpole-D": (
+        20,
+        """\
+Controller D (B plus full hidden recurrence, 45 parameters) repeats C's
+picture, a little milder. Final R_ex is 458 at gamma = 0 (median 441; 1 of
+20 runs reaches the 1000 line) against 302-494 with PI and 332-481 with
+entropy, and the typical run is significantly worse with the IRF in all 8
+gamma > 0 cells at the end (Cliff's delta -0.43 to -0.68) and in batches
+5001-10000, but not yet in batches 1-4000 (delta -0.14 to -0.38, none
+significant after Holm): the IRF does not speed up the early learning, it
+holds the later learning back. On the means, 2 of the 4 PI cells
+(3.75 and 5 %) and 3 of the 4 entropy cells (1.25-3.75 %) are
+significantly lower at the end; the two remaining high means (PI 2.5 %,
+entropy 5 %) are carried by the one or two runs of those cells that
+balance (medians 313 and 334). None of the paper's controller-B statements
+carries over to D; the paper shows D's curves without discussing them.""",
+    ),
 }
 
 STATIC_ROWS = """\
