@@ -128,9 +128,9 @@ gamma > 0 cells at the end (Cliff's delta -0.43 to -0.68) and in batches
 significant after Holm): the IRF does not speed up the early learning, it
 holds the later learning back. On the means, 2 of the 4 PI cells
 (3.75 and 5 %) and 3 of the 4 entropy cells (1.25-3.75 %) are
-significantly lower at the end; the two remaining high means (PI 2.5 %,
-entropy 5 %) are carried by the one or two runs of those cells that
-balance (medians 313 and 334). None of the paper's controller-B statements
+significantly lower at the end; the highest means with an IRF (PI 2.5 %,
+494; entropy 5 %, 481) are carried by the two and one runs of those cells
+that balance (medians 313 and 334). None of the paper's controller-B statements
 carries over to D; the paper shows D's curves without discussing them.""",
     ),
 }
