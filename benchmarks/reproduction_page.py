@@ -24,6 +24,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 
 import figure_paper  # noqa: E402
+import irf_alignment  # noqa: E402
 import paper_statements  # noqa: E402
 
 from infomotiv import experiments  # noqa: E402
@@ -78,7 +79,13 @@ batches is not seen in either test. What the data do agree with is the
 paper's own caveat for PI, that the final differences "are not significant"
 (on means). The IRF curves agree with the paper qualitatively: R_in rises
 within ~1000 batches and then falls slowly (its exploration, then
-exploitation).""",
+exploitation). Why the IRF holds the typical run back is measured below
+("Does the IRF reward what the task rewards?"): over the 100 gamma = 0
+runs, which only log R_in, the final R_ex and the final R_in are strongly
+anti-correlated (Spearman rho -0.81 for PI, -0.97 for entropy), and the 7
+runs that end balancing end at R_in 0.39 (PI) and 0.47 (entropy) against
+0.79 and 0.94 for the others: both IRFs of the pole angle pay most for a
+pole that keeps turning over, the behaviour the task has to leave.""",
     ),
     "cartpole-A": (
         20,
@@ -94,8 +101,13 @@ gamma = 0 for the typical run (Cliff's delta +0.00 to +0.34, none
 significant); late (batches 5001-10000) they sit below it (delta -0.23 to
 -0.54), significantly after Holm for entropy at every gamma and for PI at
 5 %; on the means no cell differs after Holm. None of the paper's
-controller-B statements carries over to A; the paper, which shows A's
-curves, does not discuss them.""",
+controller-B statements carries over to A. Of A, C and D the paper says
+only, in its Discussion, that three of the four controllers "were less
+successful" and that "for all controllers a minor and not significant
+improvement is observable": A is the one clearly less successful than B
+(gamma = 0 final R_ex against B's seeds 0-19 at 587, median 448:
+Mann-Whitney p = 1.6e-6), and here the IRF brings no improvement, minor
+or other.""",
     ),
     "cartpole-C": (
         20,
@@ -113,8 +125,11 @@ upright, which lowers its entropy (and its one-step PI), so an IRF of the
 pole angle pays for the spinning the ERF has to leave. Most visibly for
 entropy: the gamma = 0 curve drops from 0.97 to 0.90 near batch 3500, when
 its best runs start to balance, while the IRF runs stay at 0.96-0.98 and
-their R_ex near what spinning earns. The paper shows C's curves without
-discussing them.""",
+their R_ex near what spinning earns (measured in the section "Does the
+IRF reward what the task rewards?" below). This contradicts the paper's
+Discussion, "for all controllers a minor and not significant improvement
+is observable"; and C at gamma = 0 is not "less successful" than B (B's
+seeds 0-19: mean 587, median 448; Mann-Whitney p = 0.99).""",
     ),
     "cartpole-D": (
         20,
@@ -131,7 +146,10 @@ holds the later learning back. On the means, 2 of the 4 PI cells
 significantly lower at the end; the highest means with an IRF (PI 2.5 %,
 494; entropy 5 %, 481) are carried by the two and one runs of those cells
 that balance (medians 313 and 334). None of the paper's controller-B statements
-carries over to D; the paper shows D's curves without discussing them.""",
+carries over to D, nor does the Discussion's "for all controllers a minor
+and not significant improvement"; D at gamma = 0 is not clearly "less
+successful" than B either (B's seeds 0-19: mean 587, median 448;
+Mann-Whitney p = 0.36).""",
     ),
 }
 
@@ -168,7 +186,7 @@ tested).
 
 STATEMENTS_INTRO = """\
 The paper (section "Cart-Pole Swing-Up") reports means of 100 runs without
-statistics, and discusses controller B only (its figure shows A-D). Each
+statistics, and discusses controller B in detail (its figure shows A-D). Each
 statement is tested on the runs here: a run's mean R_ex over the window it
 names, each gamma > 0 cell against gamma = 0, twice: for the typical run
 (two-sided Mann-Whitney U, Cliff's delta as effect size) and for the mean the
@@ -176,6 +194,17 @@ paper plotted (two-sided permutation test of the difference of means, 9999
 resamples), each Holm-adjusted over the four gamma > 0 cells of the IRF and
 window. The verdicts are computed ("supported" only where every named cell
 differs in the stated direction with p_Holm < 0.05)."""
+
+
+ALIGNMENT_INTRO = """\
+The gamma = 0 runs learn from R_ex alone and only log R_in, so their final
+R_in describes the behaviour they learned without pulling on it. Over them:
+Spearman's rho between a run's final R_ex and its final R_in (means over the
+last 10 % of the batches), and the mean final R_in of the runs whose final
+R_ex reaches 1000 (swung up and balanced) against the others
+(`benchmarks/irf_alignment.py`). A negative rho means the IRF pays most for
+what the task has to leave behind; the paper says the task "contradicted the
+maximisation of the entropy and PI" (Discussion), without measuring it."""
 
 
 def _status(exp: Experiment, records: list) -> tuple[str, int]:
@@ -274,8 +303,10 @@ def main() -> None:
         if controller != "B":
             heading = f"The paper's controller-B statements, tested on controller {controller}"
             applied = (
-                f" Here they are applied to controller {controller}, of which the paper "
-                "shows the curves but says nothing: whether its finding carries over."
+                f" Here they are applied to controller {controller}: whether the finding "
+                "carries over. Of controllers A, C and D the paper says only, in its "
+                'Discussion, that three of the four "were less successful" and that "for all '
+                'controllers a minor and not significant improvement is observable".'
             )
         sections.append(
             f"## {exp.title}\n\nFolder `{folder}`; command `{exp.command}` (a folder "
@@ -283,6 +314,8 @@ def main() -> None:
             f"{reading}### {heading}\n\n{STATEMENTS_INTRO}{applied}\n\n"
             f"{verdict_table}\n\n"
             + "\n\n".join(parts)
+            + f"\n\n### Does the IRF reward what the task rewards?\n\n{ALIGNMENT_INTRO}\n\n"
+            + irf_alignment.table(irf_alignment.alignment(folder))
             + f"\n\n### Cell table and figure\n\n{table}"
         )
     learners = args.runs / "learners-10000"

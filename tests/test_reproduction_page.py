@@ -95,3 +95,24 @@ def test_mean_permutation_p_is_the_exact_one_for_small_samples(page_mod):
         for c in splits
     )
     assert stats._mean_perm(x, y, seed=0) == pytest.approx(hits / len(splits))
+
+
+def test_irf_alignment_ranks_and_group_means(page_mod, tmp_path):
+    """R_in strictly decreasing in R_ex: rho = -1 (closed form); the group means are
+    those of the values written; gamma > 0 runs do not count."""
+    align = importlib.import_module("irf_alignment")
+    out = tmp_path / "runs"
+    out.mkdir()
+    levels = np.array([0.0, 300.0, 600.0, 1100.0, 1500.0])
+    pi = 0.9 - levels / 2000  # decreasing in R_ex
+    entropy = 0.2 + levels / 5000  # increasing in R_ex
+    for seed, level in enumerate(levels):
+        write_record(out, ["entropy", "pi"], 0.0, seed, np.full(BATCHES, level),
+                     r_in_by={"entropy": entropy[seed], "pi": pi[seed]})  # fmt: skip
+        write_record(out, "pi", 0.025, seed, np.full(BATCHES, 5000.0 - level))
+    rows = {r["irf"]: r for r in align.alignment(out, threshold=1000.0)}
+    assert rows["pi"]["runs"] == 5 and rows["pi"]["n_reached"] == 2
+    assert rows["pi"]["rho"] == pytest.approx(-1.0) and rows["entropy"]["rho"] == pytest.approx(1.0)
+    assert rows["pi"]["r_in_reached"] == pytest.approx(pi[3:].mean())
+    assert rows["pi"]["r_in_others"] == pytest.approx(pi[:3].mean())
+    assert "| pi | 5 | -1.00 |" in align.table(list(rows.values()))

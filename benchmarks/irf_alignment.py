@@ -1,0 +1,82 @@
+"""Does the IRF reward what the task rewards? R_in against R_ex over the gamma = 0 runs.
+
+A gamma = 0 run learns from R_ex alone and only logs R_in (of every IRF of its
+sweep), so its final R_in describes the behaviour it learned without pulling
+on it. Over a folder's gamma = 0 runs, per IRF: Spearman's rank correlation
+rho between the final R_ex and the final R_in (means over the last 10 % of the
+batches, as ``experiments.results``), its two-sided p-value, and the mean final
+R_in of the runs whose final R_ex reaches the threshold (cart-pole: 1000, swung
+up and balanced) against the others. A negative rho says the IRF pays most for
+the behaviour the task has to leave, so adding it with gamma > 0 pulls
+against the task (Zahedi, Martius & Ay 2013, Discussion: the cart-pole task
+"contradicted the maximisation of the entropy and PI", not measured there).
+
+Run:  python benchmarks/irf_alignment.py /work/runs/cartpole-B-wrapped
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+import numpy as np
+
+from infomotiv.experiments.results import load_records
+
+
+def alignment(directory: Path, threshold: float = 1000.0) -> list[dict]:
+    """One row per IRF logged by the folder's complete gamma = 0 runs (rho NaN where
+    R_ex or R_in is constant over them)."""
+    from scipy.stats import spearmanr
+
+    runs = [r for r in load_records(directory, complete_only=True) if r.config["gamma"] == 0]
+    if not runs:
+        return []
+
+    def final(values: np.ndarray) -> float:
+        return float(values[-max(1, math.ceil(0.1 * len(values))) :].mean())
+
+    r_ex = np.array([final(r.r_ex) for r in runs])
+    reached = r_ex >= threshold
+    rows = []
+    for irf in sorted(set.intersection(*(set(r.r_in) for r in runs)) - {None}):
+        r_in = np.array([final(r.r_in[irf]) for r in runs])
+        rho, p = spearmanr(r_ex, r_in) if np.ptp(r_ex) and np.ptp(r_in) else (math.nan, math.nan)
+        rows.append({
+            "irf": irf, "runs": len(runs), "rho": float(rho), "p": float(p),
+            "n_reached": int(reached.sum()), "threshold": threshold,
+            "r_in_reached": float(r_in[reached].mean()) if reached.any() else math.nan,
+            "r_in_others": float(r_in[~reached].mean()) if (~reached).any() else math.nan,
+        })  # fmt: skip
+    return rows
+
+
+def table(rows: list[dict]) -> str:
+    """The markdown table of :func:`alignment`'s rows."""
+    lines = [
+        "| IRF | gamma = 0 runs | Spearman rho (final R_ex, final R_in) | p | "
+        "runs with final R_ex >= t | their mean final R_in | the others' |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        reached = "-" if math.isnan(r["r_in_reached"]) else f"{r['r_in_reached']:.3f}"
+        others = "-" if math.isnan(r["r_in_others"]) else f"{r['r_in_others']:.3f}"
+        rho, p = ("-", "-") if math.isnan(r["rho"]) else (f"{r['rho']:+.2f}", f"{r['p']:.2g}")
+        lines.append(
+            f"| {r['irf']} | {r['runs']} | {rho} | {p} | "
+            f"{r['n_reached']} (t = {r['threshold']:g}) | {reached} | {others} |"
+        )
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("directory", type=Path)
+    ap.add_argument("--threshold", type=float, default=1000.0)
+    args = ap.parse_args()
+    print(table(alignment(args.directory, args.threshold)))
+
+
+if __name__ == "__main__":
+    main()
