@@ -235,10 +235,11 @@ run" counts the gamma > 0 cells whose final R_ex differs from gamma = 0 by
 the two-sided Mann-Whitney U with p_Holm < 0.05 (Holm over the folder's 8
 gamma > 0 cells; the statement tests below use their own windows and
 families). Runs reaching 1000: the 50-batch moving mean of R_ex (swung up
-and balanced).
+and balanced). Spearman rho: over the gamma = 0 runs, which learn from R_ex
+alone and only log R_in (see "Does the IRF reward what the task rewards?").
 
-| experiment | runs per cell | gamma = 0: final R_ex mean (median), runs reaching 1000 | gamma > 0 cells: final R_ex means, PI / entropy | typical run with the IRF: lower / higher / no difference (of 8) |
-|---|---|---|---|---|
+| experiment | runs per cell | gamma = 0: final R_ex mean (median), runs reaching 1000 | gamma = 0: Spearman rho of final R_ex and R_in, PI / entropy | gamma > 0 cells: final R_ex means, PI / entropy | typical run with the IRF: lower / higher / no difference (of 8) |
+|---|---|---|---|---|---|
 """  # noqa: E501
 
 
@@ -252,14 +253,17 @@ def _glance(exp: Experiment, folder: Path) -> str:
     for irf in ("pi", "entropy"):
         m = on[on["irf"] == irf]["r_ex_final_mean"]
         means.append(f"{m.min():.0f}-{m.max():.0f}" if len(m) else "-")
+    rho = {r["irf"]: r["rho"] for r in irf_alignment.alignment(folder)}
+    rhos = " / ".join(f"{rho[i]:+.2f}" if i in rho and rho[i] == rho[i] else "-"
+                      for i in ("pi", "entropy"))  # fmt: skip
     sig = on["p_holm"] < 0.05
     lower = int((sig & (on["effect_size"] < 0)).sum())
     higher = int((sig & (on["effect_size"] > 0)).sum())
     n = sorted(set(c["n_runs"]))
     per_cell = f"{n[0]}" if len(n) == 1 else f"{n[0]}-{n[-1]}"
     return (
-        f"| {exp.title} | {per_cell} | {ref['r_ex_final_mean']:.0f} "
-        f"({ref['r_ex_final_median']:.0f}), {reached} of {ref['n_runs']} | "
+        f"| {exp.title} | {per_cell} | {round(ref['r_ex_final_mean'])} "
+        f"({round(ref['r_ex_final_median'])}), {reached} of {ref['n_runs']} | {rhos} | "
         f"{means[0]} / {means[1]} | {lower} / {higher} / {len(on) - lower - higher} |"
     )
 
