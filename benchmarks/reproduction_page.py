@@ -87,6 +87,32 @@ runs that end balancing end at R_in 0.39 (PI) and 0.47 (entropy) against
 0.79 and 0.94 for the others: both IRFs of the pole angle pay most for a
 pole that keeps turning over, the behaviour the task has to leave.""",
     ),
+    "cartpole-B-unwrapped": (
+        49,
+        """\
+Half-way (49 of the 100 seeds; the tables hold 49-50 runs per cell) and in
+another regime than the wrapped input: with the continuous (unwrapped)
+angle as input, learning from R_ex alone mostly fails, the gamma = 0 runs'
+median final R_ex is 0 (the pole is never brought up) and their mean 216
+comes from 4 of 50 runs that balance. Here PI helps: at gamma = 2.5 % and
+3.75 % the final R_ex is 690 and 919 (16 and 17 of 49 runs reach the 1000
+line), the typical run is better in every window (Cliff's delta +0.40 to
++0.71, p_Holm <= 0.0012), and from batch 5001 on the means are too at
+3.75 % (p_Holm 0.019, final 0.0008) and at the end at 2.5 % (0.0066).
+gamma = 1.25 % is the exception: slightly worse for the typical run
+(delta -0.31 to -0.36), so PI-2 is not supported and PI-1 and PI-3
+only partly (at 2.5-5 %; PI-1 in ranks only). Entropy moves the typical run off
+the zero plateau (delta +0.43 to +0.55 at 2.5-5 %) but not into
+balancing (final means 50-89, 0-1 of 49 runs reach 1000; 1.25 % is
+indistinguishable from gamma = 0), so on means none of its cells
+differs. The gamma = 0 rank correlation of R_ex and R_in is weak and
+positive (+0.16 PI, +0.17 entropy): a run that moves the pole at all has
+more angle entropy than one that leaves it hanging. That is the paper's
+own explanation of when an IRF helps, "an exploration until the ERF is
+triggered" (Discussion), and it holds for PI, not for entropy, the
+opposite of the paper's ranking of the two. The wrapped input (the
+section above) shows none of it.""",
+    ),
     "cartpole-A": (
         20,
         """\
