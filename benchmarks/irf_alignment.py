@@ -22,26 +22,24 @@ from pathlib import Path
 
 import numpy as np
 
-from infomotiv.experiments.results import load_records
+from infomotiv.experiments.results import Record, _final, load_records
 
 
-def alignment(directory: Path, threshold: float = 1000.0) -> list[dict]:
-    """One row per IRF logged by the folder's complete gamma = 0 runs (rho NaN where
-    R_ex or R_in is constant over them)."""
+def alignment(records: list[Record], threshold: float = 1000.0) -> list[dict]:
+    """One row per IRF logged by the complete gamma = 0 runs among ``records`` (rho NaN
+    where R_ex or R_in is constant over them)."""
     from scipy.stats import spearmanr
 
-    runs = [r for r in load_records(directory, complete_only=True) if r.config["gamma"] == 0]
+    runs = [r for r in records if r.complete and r.config["gamma"] == 0]
     if not runs:
         return []
 
-    def final(values: np.ndarray) -> float:
-        return float(values[-max(1, math.ceil(0.1 * len(values))) :].mean())
-
-    r_ex = np.array([final(r.r_ex) for r in runs])
+    # the final window of the cell tables (experiments.cells)
+    r_ex = np.array([_final(r.r_ex, 0.1) for r in runs])
     reached = r_ex >= threshold
     rows = []
     for irf in sorted(set.intersection(*(set(r.r_in) for r in runs)) - {None}):
-        r_in = np.array([final(r.r_in[irf]) for r in runs])
+        r_in = np.array([_final(r.r_in[irf], 0.1) for r in runs])
         rho, p = spearmanr(r_ex, r_in) if np.ptp(r_ex) and np.ptp(r_in) else (math.nan, math.nan)
         rows.append({
             "irf": irf, "runs": len(runs), "rho": float(rho), "p": float(p),
@@ -75,7 +73,7 @@ def main() -> None:
     ap.add_argument("directory", type=Path)
     ap.add_argument("--threshold", type=float, default=1000.0)
     args = ap.parse_args()
-    print(table(alignment(args.directory, args.threshold)))
+    print(table(alignment(load_records(args.directory, complete_only=True), args.threshold)))
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ Run:  python benchmarks/reproduction_page.py --runs /work/runs --out docs/reprod
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections import Counter
 from dataclasses import dataclass
@@ -269,8 +270,9 @@ alone and only log R_in (see "Does the IRF reward what the task rewards?").
 """  # noqa: E501
 
 
-def _glance(exp: Experiment, folder: Path) -> str:
-    """One row of the at-a-glance table, from the folder's cell table."""
+def _glance(exp: Experiment, folder: Path, aligned: list[dict]) -> str:
+    """One row of the at-a-glance table, from the folder's cell table and its
+    :func:`irf_alignment.alignment` rows."""
     c = experiments.cells(folder)
     ref = c[c["gamma"] == 0].iloc[0]
     reached = next(iter(ref["n_reached"].values()), None)
@@ -279,8 +281,8 @@ def _glance(exp: Experiment, folder: Path) -> str:
     for irf in ("pi", "entropy"):
         m = on[on["irf"] == irf]["r_ex_final_mean"]
         means.append(f"{m.min():.0f}-{m.max():.0f}" if len(m) else "-")
-    rho = {r["irf"]: r["rho"] for r in irf_alignment.alignment(folder)}
-    rhos = " / ".join(f"{rho[i]:+.2f}" if i in rho and rho[i] == rho[i] else "-"
+    rho = {r["irf"]: r["rho"] for r in aligned}
+    rhos = " / ".join(f"{rho[i]:+.2f}" if i in rho and not math.isnan(rho[i]) else "-"
                       for i in ("pi", "entropy"))  # fmt: skip
     sig = on["p_holm"] < 0.05
     lower = int((sig & (on["effect_size"] < 0)).sum())
@@ -313,7 +315,8 @@ def main() -> None:
         rows.append(f"| {exp.title} | `{exp.command}` | {scale} | {status} |")
         if whole == 0:  # no cell comparison yet: the status row only
             continue
-        glance.append(_glance(exp, folder))
+        aligned = irf_alignment.alignment(records)
+        glance.append(_glance(exp, folder, aligned))
         png = args.img / f"{exp.folder.replace('-', '_')}_full.png"
         table = figure_paper.section(folder, png, table=args.out)
         parts, verdicts = paper_statements.analyse(folder)
@@ -345,7 +348,7 @@ def main() -> None:
             f"{verdict_table}\n\n"
             + "\n\n".join(parts)
             + f"\n\n### Does the IRF reward what the task rewards?\n\n{ALIGNMENT_INTRO}\n\n"
-            + irf_alignment.table(irf_alignment.alignment(folder))
+            + irf_alignment.table(aligned)
             + f"\n\n### Cell table and figure\n\n{table}"
         )
     learners = args.runs / "learners-10000"

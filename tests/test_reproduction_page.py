@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from infomotiv.experiments.results import load_records
+
 from .test_results import BATCHES, write_record
 
 BENCH = Path(__file__).parents[1] / "benchmarks"
@@ -110,7 +112,8 @@ def test_irf_alignment_ranks_and_group_means(page_mod, tmp_path):
         write_record(out, ["entropy", "pi"], 0.0, seed, np.full(BATCHES, level),
                      r_in_by={"entropy": entropy[seed], "pi": pi[seed]})  # fmt: skip
         write_record(out, "pi", 0.025, seed, np.full(BATCHES, 5000.0 - level))
-    rows = {r["irf"]: r for r in align.alignment(out, threshold=1000.0)}
+    records = load_records(out, complete_only=True)
+    rows = {r["irf"]: r for r in align.alignment(records, threshold=1000.0)}
     assert rows["pi"]["runs"] == 5 and rows["pi"]["n_reached"] == 2
     assert rows["pi"]["rho"] == pytest.approx(-1.0) and rows["entropy"]["rho"] == pytest.approx(1.0)
     assert rows["pi"]["r_in_reached"] == pytest.approx(pi[3:].mean())
