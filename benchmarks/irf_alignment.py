@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from infomotiv.experiments.results import Record, _final, load_records
+from infomotiv.experiments.results import Record, final_mean, load_records
 
 
 def alignment(records: list[Record], threshold: float = 1000.0) -> list[dict]:
@@ -35,11 +35,11 @@ def alignment(records: list[Record], threshold: float = 1000.0) -> list[dict]:
         return []
 
     # the final window of the cell tables (experiments.cells)
-    r_ex = np.array([_final(r.r_ex, 0.1) for r in runs])
+    r_ex = np.array([final_mean(r.r_ex) for r in runs])
     reached = r_ex >= threshold
     rows = []
     for irf in sorted(set.intersection(*(set(r.r_in) for r in runs)) - {None}):
-        r_in = np.array([_final(r.r_in[irf], 0.1) for r in runs])
+        r_in = np.array([final_mean(r.r_in[irf]) for r in runs])
         rho, p = spearmanr(r_ex, r_in) if np.ptp(r_ex) and np.ptp(r_in) else (math.nan, math.nan)
         rows.append({
             "irf": irf, "runs": len(runs), "rho": float(rho), "p": float(p),

@@ -149,6 +149,19 @@ def test_cliffs_delta_against_brute_force():
         R.cliffs_delta([], [1])
 
 
+def test_final_mean_is_the_mean_of_the_last_fraction_of_batches():
+    y = np.arange(1.0, 11.0)  # 1..10
+    assert R.final_mean(y) == 10.0  # last 10 % of 10 batches: one batch
+    assert R.final_mean(y, 0.3) == 9.0  # mean of 8, 9, 10
+    assert R.final_mean(y, 0.25) == 9.0  # ceil(2.5) = 3 batches
+    assert R.final_mean(y, 1.0) == 5.5
+    assert R.final_mean(y[:3], 0.1) == 3.0  # at least one batch
+    assert math.isnan(R.final_mean(np.array([])))
+    for bad in (0.0, -0.1, 1.5):
+        with pytest.raises(ValueError, match="final_window"):
+            R.final_mean(y, bad)
+
+
 def test_first_reach_is_the_first_window_whose_mean_reaches_the_threshold():
     y = np.array([0, 0, 10, 0, 10, 10, 10, 0])
     assert R.first_reach(y, 10, 1) == 3  # batch 3 (1-based)

@@ -53,7 +53,7 @@ from . import store
 __all__ = [
     "Record", "load_records", "sweep_axes", "results", "cells", "tables", "to_json",
     "cell_table", "table_notes", "holm", "cliffs_delta", "bootstrap_ci", "first_reach",
-    "median_inf", "task_thresholds", "DamagedRecordWarning",
+    "median_inf", "task_thresholds", "final_mean", "DamagedRecordWarning",
 ]  # fmt: skip
 
 #: the grid axes every folder has
@@ -199,6 +199,16 @@ def sweep_axes(directory: str | Path, records: Sequence[Record] | None = None) -
             continue
         axes.append(k)
     return ["irf", "gamma", *axes, "seed"]
+
+
+def final_mean(values: np.ndarray, final_window: float = 0.1) -> float:
+    """Mean of a per-batch series over its last ``final_window`` fraction.
+
+    ``mean(values[-n:])`` with ``n = max(1, ceil(final_window * len(values)))``:
+    the ``r_ex_final`` of the run table, applicable to any logged series (R_in too).
+    NaN for an empty series.
+    """
+    return _final(np.asarray(values, dtype=float), _check_window(final_window))
 
 
 def _final(r_ex: np.ndarray, final_window: float) -> float:
