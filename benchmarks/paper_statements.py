@@ -45,7 +45,7 @@ from infomotiv.experiments.results import bootstrap_ci, cliffs_delta, holm, load
 GAMMAS = (0.0125, 0.025, 0.0375, 0.05)
 
 
-def _mwu(x: np.ndarray, y: np.ndarray) -> float:
+def mwu(x: np.ndarray, y: np.ndarray) -> float:
     from scipy.stats import mannwhitneyu
 
     if np.unique(np.concatenate([x, y])).size == 1:
@@ -87,7 +87,7 @@ def _window_stats(groups, irf: str, lo: int, hi: int) -> list[dict]:
         if x.size == 0:
             continue
         rows.append({"gamma": g, "n": x.size, "mean": x.mean(), "ci": bootstrap_ci(x),
-                     "p": _mwu(x, ref), "delta": cliffs_delta(x, ref),
+                     "p": mwu(x, ref), "delta": cliffs_delta(x, ref),
                      "p_mean": _mean_perm(x, ref, seed=k),
                      "d_mean": x.mean() - ref.mean()})  # fmt: skip
     tested = [r for r in rows if "p" in r]

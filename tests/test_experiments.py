@@ -86,6 +86,21 @@ def test_other_combiner_and_task_params():
     assert res.reward[0] == pytest.approx((ex * (1 + 0.5 * inn)).mean(), abs=1e-9)
 
 
+def test_decaying_factor_follows_its_schedule_and_from_zero_is_the_constant_zero():
+    """benchmarks/sweeps/cartpole-B-decaying.toml's combiner: beta_n = gamma * 4000 *
+    max(0, 1 - n / N) per batch, R_ex alone from batch N on; gamma = 0 is the linear run."""
+    kw = dict(irf="pi", batches=12, seed=2, task_params={"controller": "B"})
+    res = experiments.run(combiner="decaying", gamma=0.05, combiner_params={"zero_at": 8}, **kw)
+    n = np.arange(12)
+    np.testing.assert_allclose(res.beta, 0.05 * 4000.0 * np.maximum(0.0, 1 - n / 8), rtol=1e-15)
+    np.testing.assert_array_equal(res.reward[8:], res.r_ex[8:])
+    assert np.all(res.reward[:8] > res.r_ex[:8])  # R_in > 0 while the factor is on
+    dec0 = experiments.run(combiner="decaying", gamma=0.0, combiner_params={"zero_at": 8}, **kw)
+    lin0 = experiments.run(combiner="linear", gamma=0.0, **kw)
+    np.testing.assert_array_equal(dec0.r_ex, lin0.r_ex)
+    np.testing.assert_array_equal(dec0.mu, lin0.mu)
+
+
 def test_save_load_roundtrip(tmp_path):
     res = experiments.run(irf="pi", gamma=0.0125, batches=7, seed=0)
     npz = experiments.save_result(res, tmp_path / "r")

@@ -9,6 +9,7 @@ below.
 from __future__ import annotations
 
 import importlib
+import math
 import sys
 from pathlib import Path
 
@@ -119,3 +120,54 @@ def test_irf_alignment_ranks_and_group_means(page_mod, tmp_path):
     assert rows["pi"]["r_in_reached"] == pytest.approx(pi[3:].mean())
     assert rows["pi"]["r_in_others"] == pytest.approx(pi[:3].mean())
     assert "| pi | 5 | -1.00 |" in align.table(list(rows.values()))
+
+
+def test_decaying_factor_page_compares_against_the_constant_factor_on_the_same_seeds(
+    page_mod, monkeypatch, tmp_path
+):
+    """Decaying runs at 0 while the factor is on and at 2000 after it, constant and
+    gamma = 0 runs at 0: complete separation after batch N (exact Mann-Whitney p for
+    8 vs 8 = 2 / C(16, 8), Holm x 4), none before; constant-factor seeds the decaying
+    folder lacks (here at 1e6) are left out."""
+    dg = importlib.import_module("decaying_gamma")
+    runs = tmp_path / "runs"
+    dec, const = runs / "cartpole-B-decaying-wrapped", runs / "cartpole-B-wrapped"
+    dec.mkdir(parents=True)
+    const.mkdir()
+    rng = np.random.default_rng(5)
+    n = BATCHES // 2
+    extra = {"combiner": "decaying"}
+    for seed in range(10):
+        for irf in ("pi", "entropy"):
+            for g in (0.025, 0.05):
+                level = 1e6 if seed >= 8 else 0.0
+                write_record(const, irf, g, seed, rng.normal(level, 1, BATCHES))
+                if seed < 8:
+                    y = rng.normal(0, 1, BATCHES)
+                    y[n:] += 2000.0
+                    cp = {"gamma": g, "scale": 4000.0, "zero_at": n}
+                    write_record(dec, irf, g, seed, y, extra={**extra, "combiner_params": cp})
+        if seed < 8:
+            cp0 = {"gamma": 0.0, "scale": 4000.0, "zero_at": n}
+            write_record(dec, ["entropy", "pi"], 0.0, seed, rng.normal(0, 1, BATCHES),
+                         r_in_by={"entropy": 0.4, "pi": 0.2},
+                         extra={**extra, "combiner_params": cp0})  # fmt: skip
+    a = dg.analyse(runs, "wrapped")
+    assert a["n"] == n and a["seeds"] == set(range(8)) and a["gammas"] == [0.025, 0.05]
+    p_exact = 2 / math.comb(16, 8)
+    on, alone, final = a["rows"].values()
+    for row in alone + final:
+        assert row["n"] == (8, 8) and row["delta_const"] == 1.0 and row["delta_zero"] == 1.0
+        assert row["p_const"] == pytest.approx(p_exact) and row["p_const_holm"] == pytest.approx(
+            4 * p_exact
+        )
+        assert abs(row["mean"][1]) < 1.0  # seeds 8, 9 of the constant folder left out
+    assert all(abs(row["delta_const"]) < 1.0 for row in on)
+    assert a["reach"][("pi", 0.0)] == (0, 8) and a["reach"][("pi", 0.05)] == (8, 0)
+    out = tmp_path / "docs" / "decaying.md"
+    monkeypatch.setattr(sys, "argv", ["decaying_gamma.py", "--runs", str(runs), "--out", str(out)])
+    dg.main()
+    text = out.read_text()
+    assert "| pi | 0 of 8 | 8 / 0 | 8 / 0 |" in text
+    assert "![mean R_ex, constant and decaying factor](img/cartpole_B_decaying.png)" in text
+    assert (tmp_path / "docs" / "img" / "cartpole_B_decaying.png").stat().st_size > 10_000

@@ -19,11 +19,12 @@ BATCHES = 60
 
 
 def write_record(out, irf, gamma, seed, r_ex, *, complete=True, extra=None, r_in_by=None, **tp):
-    """A record as experiments.run writes it (save_result), with chosen arrays."""
+    """A record as experiments.run writes it (save_result), with chosen arrays;
+    ``extra`` replaces or adds config keys."""
     config = {"task": "cartpole-swingup", "task_params": {"controller": "B", **tp},
               "learner": "pgpe", "irf": irf, "estimator": "binned",
               "combiner": "linear", "combiner_params": {"gamma": gamma, "scale": 4000.0},
-              "gamma": gamma, "batches": BATCHES, "seed": seed}  # fmt: skip
+              "gamma": gamma, "batches": BATCHES, "seed": seed, **(extra or {})}  # fmt: skip
     n = len(r_ex) if complete else len(r_ex) // 2
     r_ex = np.asarray(r_ex, dtype=float)[:n]
     res = experiments.RunResult(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -129,6 +130,15 @@ def test_the_paper_experiments_have_the_papers_grids():
                              "seed": list(range(30))}  # fmt: skip
     with pytest.raises(sweepfile.SweepFileError, match="paper:cartpole-B"):
         sweepfile.load("paper:cartpole-E")
+
+
+def test_the_decaying_factor_sweep_of_the_benchmarks_parses():
+    path = Path(__file__).parents[1] / "benchmarks" / "sweeps" / "cartpole-B-decaying.toml"
+    spec = sweepfile.load(str(path))
+    assert spec.fixed["combiner"] == "decaying" and spec.fixed["batches"] == 10000
+    assert spec.fixed["combiner_params"] == {"zero_at": 5000}
+    assert spec.axes == {"irf": ["pi", "entropy"], "gamma": [0.0, 0.025, 0.05],
+                         "seed": list(range(20))}  # fmt: skip
 
 
 def test_scale_shrinks_seeds_and_batches():

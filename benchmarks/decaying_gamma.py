@@ -1,0 +1,296 @@
+"""Beyond the paper: does a decaying combination factor remove the IRF's cost?
+
+Zahedi, Martius & Ay (2013), Discussion: "the results of our present paper
+reveal a disadvantage of this approach in the asymptotic limit, and therefore,
+suggest [...] to pursue a strategy with a decaying combination factor". Tested
+on controller B with the ``decaying`` combiner,
+
+    R = R_ex + gamma_n * T * max R_ex * R_in,   gamma_n = gamma * max(0, 1 - n / N),
+
+N = ``zero_at`` = 5000 (the IRF for the first half of a 10000-batch run, R_ex
+alone after it; ``benchmarks/sweeps/cartpole-B-decaying.toml``), against the
+paper's constant factor (the full-scale folders, the same seeds) and against
+gamma = 0, for both angle inputs.
+
+Per angle input, IRF and gamma: each run's mean R_ex over batches 1-N (the
+IRF phase), over N+1 to the end (R_ex alone) and over the last 10 % (the final
+R_ex of the cell tables); the mean over runs, how many runs reach 1000 (the
+50-batch moving mean of R_ex: swung up and balanced), and the two-sided
+Mann-Whitney U p-value with Cliff's delta (the typical run) of decaying against
+constant and against gamma = 0, Holm-adjusted over the cells of one angle input,
+comparison and window. The figure shows the mean R_ex over runs (100-batch
+moving mean) of gamma = 0, the constant and the decaying factor.
+
+Run:  python benchmarks/decaying_gamma.py --runs /work/runs --out docs/decaying.md
+      (folders RUNS/cartpole-B-decaying-<angle> and RUNS/cartpole-B-<angle>)
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from paper_statements import mwu  # noqa: E402
+
+from infomotiv._io import atomic_write, write_text  # noqa: E402
+from infomotiv.experiments.plot import moving_mean  # noqa: E402
+from infomotiv.experiments.results import (  # noqa: E402
+    Record,
+    cliffs_delta,
+    first_reach,
+    holm,
+    load_records,
+)
+
+ANGLES = ("wrapped", "unwrapped")
+IRFS = ("pi", "entropy")
+THRESHOLD = 1000.0  # the cart-pole's "swung up and balanced" (docs/cartpole.md)
+REACH_WINDOW = 50
+SMOOTH = 100
+SWEEP = "benchmarks/sweeps/cartpole-B-decaying.toml"
+
+
+def by_cell(records: list[Record], seeds: set[int] | None = None) -> dict:
+    """(irf, gamma) -> {seed: R_ex} of complete runs; a shared gamma = 0 run under each IRF."""
+    cells: dict[tuple[str, float], dict[int, np.ndarray]] = defaultdict(dict)
+    for rec in records:
+        seed = int(rec.config["seed"])
+        if rec.complete and (seeds is None or seed in seeds):
+            for irf in rec.irfs:
+                cells[(irf, float(rec.config["gamma"]))][seed] = rec.r_ex
+    return cells
+
+
+def zero_at(records: list[Record]) -> int:
+    """The decaying combiner's N, the same for every run of the folder."""
+    ns = {r.config["combiner_params"].get("zero_at") for r in records}
+    if len(ns) != 1 or None in ns:
+        raise SystemExit(f"expected one linear decay (zero_at) in the folder, got {sorted(ns)}")
+    return int(ns.pop())
+
+
+def windows(n: int, batches: int) -> dict[str, tuple[int, int]]:
+    """Window name -> (lo, hi): batches lo+1..hi, 1-based inclusive."""
+    if not 0 < n < batches:
+        raise SystemExit(f"the factor must reach 0 inside the run: zero_at {n}, {batches} batches")
+    last = max(1, math.ceil(0.1 * batches - 1e-9))  # the cell tables' final window
+    return {f"batches 1-{n} (IRF on)": (0, n),
+            f"batches {n + 1}-{batches} (R_ex alone)": (n, batches),
+            "final (last 10 %)": (batches - last, batches)}  # fmt: skip
+
+
+def compare(dec: dict, const: dict, zero: dict, lo: int, hi: int) -> dict:
+    """The window's statistics of one cell: decaying vs constant and vs gamma = 0."""
+
+    def score(runs: dict) -> np.ndarray:
+        return np.array([runs[s][lo:hi].mean() for s in sorted(runs)])
+
+    d, c, z = score(dec), score(const), score(zero)
+    row = {"n": (d.size, c.size), "mean": (d.mean(), c.mean())}
+    if c.size:
+        row.update(p_const=mwu(d, c), delta_const=cliffs_delta(d, c))
+    if z.size:
+        row.update(p_zero=mwu(d, z), delta_zero=cliffs_delta(d, z))
+    return row
+
+
+def analyse(runs: Path, angle: str) -> dict | None:
+    """Every statistic of one angle input; None if its decaying folder is absent."""
+    folder = runs / f"cartpole-B-decaying-{angle}"
+    if not folder.is_dir():
+        return None
+    recs = load_records(folder, complete_only=True)
+    if not recs:
+        return None
+    n, batches = zero_at(recs), len(recs[0].r_ex)
+    dec = by_cell(recs)
+    seeds = {s for cell in dec.values() for s in cell}
+    const_dir = runs / f"cartpole-B-{angle}"
+    const = {}
+    if const_dir.is_dir():
+        const = by_cell(load_records(const_dir, complete_only=True), seeds)
+    lengths = {len(y) for cell in (*dec.values(), *const.values()) for y in cell.values()}
+    if lengths != {batches}:
+        raise SystemExit(
+            f"runs of different lengths in {folder} and {const_dir}: {sorted(lengths)}"
+        )
+    gammas = sorted({g for _, g in dec if g > 0})
+    zero = {irf: dec.get((irf, 0.0), {}) for irf in IRFS}
+    rows: dict[str, list[dict]] = {}
+    for name, (lo, hi) in windows(n, batches).items():
+        rows[name] = []
+        for irf in IRFS:
+            for g in gammas:
+                r = compare(dec.get((irf, g), {}), const.get((irf, g), {}), zero[irf], lo, hi)
+                rows[name].append({"irf": irf, "gamma": g, **r})
+        for key in ("p_const", "p_zero"):
+            tested = [r for r in rows[name] if key in r]
+            for r, ph in zip(tested, holm([r[key] for r in tested]), strict=True):
+                r[key + "_holm"] = float(ph)
+    reach = {}
+    for irf in IRFS:
+        reach[(irf, 0.0)] = (_n_reached(zero[irf]), len(zero[irf]))
+        for g in gammas:
+            reach[(irf, g)] = (_n_reached(dec.get((irf, g), {})),
+                               _n_reached(const.get((irf, g), {})))  # fmt: skip
+    return {"angle": angle, "folder": folder, "n": n, "batches": batches, "seeds": seeds,
+            "gammas": gammas, "rows": rows, "reach": reach, "dec": dec, "const": const,
+            "zero": zero}  # fmt: skip
+
+
+def _n_reached(runs: dict) -> int:
+    return sum(math.isfinite(first_reach(y, THRESHOLD, REACH_WINDOW)) for y in runs.values())
+
+
+def _p(r: dict, key: str) -> str:
+    if "p_" + key not in r:
+        return "-"
+    return f"{r['delta_' + key]:+.2f} ({r['p_' + key + '_holm']:.2g})"
+
+
+def table(a: dict) -> str:
+    """The markdown tables of one angle input."""
+    out = []
+    for name, rows in a["rows"].items():
+        out += [f"**{name}**", "",
+                "| IRF | gamma | runs (decaying / constant) | mean R_ex: decaying | constant "
+                "| decaying vs constant: delta (p_Holm) | decaying vs gamma = 0: delta (p_Holm) |",
+                "|---|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
+        for r in rows:
+            out.append(f"| {r['irf']} | {100 * r['gamma']:g} % | {r['n'][0]} / {r['n'][1]} | "
+                       f"{r['mean'][0]:.0f} | {r['mean'][1]:.0f} | {_p(r, 'const')} | "
+                       f"{_p(r, 'zero')} |")  # fmt: skip
+        out.append("")
+    out += ["**runs reaching 1000** (the 50-batch moving mean of R_ex)", "",
+            "| IRF | gamma = 0 | " + " | ".join(f"{100 * g:g} %: decaying / constant"
+                                             for g in a["gammas"]) + " |",
+            "|---|---:|" + "---:|" * len(a["gammas"])]  # fmt: skip
+    for irf in IRFS:
+        k, m = a["reach"][(irf, 0.0)]
+        cells = " | ".join("{} / {}".format(*a["reach"][(irf, g)]) for g in a["gammas"])
+        out.append(f"| {irf} | {k} of {m} | {cells} |")
+    return "\n".join(out)
+
+
+def figure(analyses: list[dict], png: Path) -> None:
+    """Mean R_ex over runs per IRF and angle input: gamma = 0, constant and decaying."""
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(analyses), len(IRFS), figsize=(11, 3.6 * len(analyses)),
+                             sharex=True, squeeze=False)  # fmt: skip
+    colours = plt.get_cmap("viridis")(np.linspace(0.15, 0.85, max(1, len(analyses[0]["gammas"]))))
+    for row, a in zip(axes, analyses, strict=True):
+        for ax, irf in zip(row, IRFS, strict=True):
+
+            def mean_curve(runs: dict) -> np.ndarray:
+                return moving_mean(np.mean([runs[s] for s in sorted(runs)], axis=0), SMOOTH)
+
+            if a["zero"][irf]:
+                ax.plot(mean_curve(a["zero"][irf]), color="black", lw=1.2,
+                        label=f"gamma = 0 ({len(a['zero'][irf])} runs)")  # fmt: skip
+            for colour, g in zip(colours, a["gammas"], strict=False):
+                if a["const"].get((irf, g)):
+                    ax.plot(mean_curve(a["const"][(irf, g)]), color=colour, lw=1, ls="--",
+                            label=f"{100 * g:g} % constant")  # fmt: skip
+                if a["dec"].get((irf, g)):
+                    ax.plot(mean_curve(a["dec"][(irf, g)]), color=colour, lw=1.4,
+                            label=f"{100 * g:g} % decaying")  # fmt: skip
+            ax.axvline(a["n"], color="grey", lw=0.8, ls=":")
+            ax.set_title(f"controller B, {a['angle']} angle input, IRF {irf}", fontsize=10)
+            ax.set_ylabel("R_ex")
+            ax.legend(fontsize=7, loc="upper left")
+    for ax in axes[-1]:
+        ax.set_xlabel("batch")
+    fig.suptitle(f"Mean R_ex over runs (seeds {_seed_range(analyses[0]['seeds'])}), "
+                 f"{SMOOTH}-batch moving mean; dotted: the decaying factor reaches 0",
+                 fontsize=10)  # fmt: skip
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    plt.close(fig)
+    atomic_write(png, lambda f: f.write(buf.getvalue()))
+
+
+def _seed_range(seeds: set[int]) -> str:
+    s = sorted(seeds)
+    return f"{s[0]}-{s[-1]}" if s == list(range(s[0], s[-1] + 1)) else ", ".join(map(str, s))
+
+
+def page(analyses: list[dict], png_rel: str, reading: str) -> str:
+    a0 = analyses[0]
+    head = [
+        "# Beyond the paper: a decaying combination factor",
+        "",
+        "The paper's Discussion proposes, against its own first choice, \"a strategy with a",
+        'decaying combination factor", since its constant factor shows "a disadvantage',
+        '[...] in the asymptotic limit". This page tests it on controller B: the',
+        f"`decaying` combiner with gamma_n = gamma max(0, 1 - n / {a0['n']}) (the IRF",
+        f"for the first {a0['n']} batches, R_ex alone after it), PI and entropy,",
+        f"gamma {', '.join(f'{100 * g:g} %' for g in a0['gammas'])}, against the",
+        "paper's constant factor on the same seeds (the full-scale folders of",
+        "[reproduction.md](reproduction.md)) and against gamma = 0.",
+        "",
+        "```text",
+        f"infomotiv sweep {SWEEP} --out results/cartpole-B-decaying-wrapped",
+        f"infomotiv sweep {SWEEP} --task-param angle_input=unwrapped \\",
+        "    --out results/cartpole-B-decaying-unwrapped",
+        "python benchmarks/decaying_gamma.py --runs results --out docs/decaying.md",
+        "```",
+        "",
+        "Each cell: a run's mean R_ex over the window, the two-sided Mann-Whitney U",
+        "p-value and Cliff's delta (positive: the decaying factor's typical run is",
+        "higher), Holm-adjusted over the cells of one angle input, comparison and",
+        "window. gamma = 0 is the decaying folder's own (a decaying factor from 0 is",
+        "the constant 0; checked bit-identical). The constant-factor runs are the",
+        "full-scale folders' runs of the same seeds.",
+        "",
+        f"**Reading.** {reading}" if reading else "",
+        "",
+        f"![mean R_ex, constant and decaying factor]({png_rel})",
+        "",
+    ]
+    body = []
+    for a in analyses:
+        body += [f"## Controller B, {a['angle']} angle input", "",
+                 f"Folder `{a['folder']}`: {sum(len(c) for k, c in a['dec'].items() if k[1] > 0)}"
+                 f" decaying runs and {len(a['zero']['pi'])} gamma = 0 runs, seeds "
+                 f"{_seed_range(a['seeds'])}, {a['batches']} batches each.", "",
+                 table(a), ""]  # fmt: skip
+    return "\n".join(head + body)
+
+
+READING = ""
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=Path, required=True)
+    ap.add_argument("--out", type=Path, required=True, help="the markdown page")
+    ap.add_argument("--img", type=Path, default=None, help="folder of the PNG (default OUT/../img)")
+    args = ap.parse_args()
+    analyses = [a for a in (analyse(args.runs, angle) for angle in ANGLES) if a is not None]
+    if not analyses:
+        raise SystemExit(f"no cartpole-B-decaying-<angle> folder with complete runs in {args.runs}")
+    img = args.img if args.img is not None else args.out.parent / "img"
+    png = img / "cartpole_B_decaying.png"
+    figure(analyses, png)
+    rel = os.path.relpath(png, args.out.parent)
+    write_text(args.out, page(analyses, Path(rel).as_posix(), READING))
+    print(f"wrote {args.out} and {png}")
+
+
+if __name__ == "__main__":
+    main()
