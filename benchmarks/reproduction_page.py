@@ -89,30 +89,42 @@ runs that end balancing end at R_in 0.39 (PI) and 0.47 (entropy) against
 pole that keeps turning over, the behaviour the task has to leave.""",
     ),
     "cartpole-B-unwrapped": (
-        49,
+        100,
         """\
-Half-way (49 of the 100 seeds; the tables hold 49-50 runs per cell) and in
-another regime than the wrapped input: with the continuous (unwrapped)
-angle as input, learning from R_ex alone mostly fails, the gamma = 0 runs'
-median final R_ex is 0 (the pole is never brought up) and their mean 216
-comes from 4 of 50 runs that balance. Here PI helps: at gamma = 2.5 % and
-3.75 % the final R_ex is 690 and 919 (16 and 17 of 49 runs reach the 1000
-line), the typical run is better in every window (Cliff's delta +0.40 to
-+0.71, p_Holm <= 0.0012), and from batch 5001 on the means are too at
-3.75 % (p_Holm 0.019, final 0.0008) and at the end at 2.5 % (0.0066).
-gamma = 1.25 % is the exception: slightly worse for the typical run
-(delta -0.31 to -0.36), so PI-2 is not supported and PI-1 and PI-3
-only partly (at 2.5-5 %; PI-1 in ranks only). Entropy moves the typical run off
-the zero plateau (delta +0.43 to +0.55 at 2.5-5 %) but not into
-balancing (final means 50-89, 0-1 of 49 runs reach 1000; 1.25 % is
-indistinguishable from gamma = 0), so on means none of its cells
-differs. The gamma = 0 rank correlation of R_ex and R_in is weak and
-positive (+0.16 PI, +0.17 entropy): a run that moves the pole at all has
-more angle entropy than one that leaves it hanging. That is the paper's
-own explanation of when an IRF helps, "an exploration until the ERF is
-triggered" (Discussion), and it holds for PI, not for entropy, the
-opposite of the paper's ranking of the two. The wrapped input (the
-section above) shows none of it.""",
+At the paper's full scale (100 seeds x 10000 batches, every gamma, both
+IRFs), and another regime than the wrapped input: with the continuous
+(unwrapped) angle as input, learning from R_ex alone mostly fails. The
+gamma = 0 runs' median final R_ex is 0 (the pole is never brought up); their
+mean, 226, comes from the 8 of 100 runs that balance. Here PI helps, at
+gamma = 2.5-5 %: final R_ex 817, 780 and 381, with 34, 28 and 18 of 100 runs
+reaching the 1000 line, the typical run better in every window (Cliff's
+delta +0.48 to +0.68, p_Holm <= 1e-8), and at 2.5 and 3.75 % the means too
+from batch 5001 on (p_Holm 0.0016; at the end 0.0008), at 2.5 % already in
+batches 1-4000 (0.028). So the final differences are significant, against
+the paper's "not significant", and PI's asymptotic effect is positive,
+against its "negative results for its asymptotic behaviour". gamma = 1.25 %,
+the paper's best cell, is the exception: equal on means (final 225 against
+226) and slightly worse for the typical run (delta -0.22 to -0.26, p_Holm
+<= 0.008); PI-2 is not supported, PI-1 and PI-3 only partly (at 2.5-5 %).
+Entropy at 2.5-5 % lifts the typical run off the zero plateau (delta +0.54
+to +0.58 in every window) but not into balancing: final means 116, 66 and
+52, with 2, 0 and 0 of 100 runs reaching 1000, so on the means it is
+*worse* at 3.75 and 5 % (p_Holm 0.033, 0.026): their median final R_ex,
+39-75, is at least 20-40 of an episode's 2000 steps in the upright window
+(each earns at most 2): a pole moved about but seldom brought up. At
+1.25 % entropy does not differ from gamma = 0 (final mean 333, 14 of 100
+balance; p = 0.44). That is the paper's own explanation of when an IRF
+helps, "an exploration until the ERF is triggered" (Discussion), but here
+it holds for PI and not for entropy, the opposite of the paper's "the
+performance of the PI was either equal or worse compared to the entropy in
+all cases". Over the gamma = 0 runs the rank correlation of final R_ex and
+R_in is about zero (+0.03 PI, +0.04 entropy), since most runs leave the
+pole hanging (R_ex 0, low R_in); the 8 that balance still end at lower R_in
+than the others (PI 0.52 against 0.64, entropy 0.58 against 0.79), as with
+the wrapped input. The wrapped input (the section above) shows none of the
+benefit: which angle input the controller sees decides whether PI helps or
+holds the typical run back, and the paper does not say which it used
+([cartpole.md](cartpole.md)).""",
     ),
     "cartpole-A": (
         20,
@@ -358,6 +370,18 @@ def main() -> None:
         "`python benchmarks/sweep_learners.py --seeds 20 --batches 10000 --out DIR` | "
         "(not in the paper) | "
         f"{n_learn} of 180 runs at 10000 batches ([learners.md](learners.md)) | ~13 s CPU per run |"
+    )
+    dec_runs = []
+    for angle in ("wrapped", "unwrapped"):
+        folder = args.runs / f"cartpole-B-decaying-{angle}"
+        dec_runs += load_records(folder, complete_only=True) if folder.is_dir() else []
+    cpu = [r.cpu_time for r in dec_runs if r.cpu_time is not None]
+    rows.append(
+        "| decaying combination factor, controller B, both angle inputs (the paper's "
+        "Discussion's proposal) | `infomotiv sweep benchmarks/sweeps/cartpole-B-decaying.toml "
+        "[--task-param angle_input=unwrapped] --out DIR` | (not in the paper) | "
+        f"{len(dec_runs)} of 200 runs, 20 seeds x 10000 batches ([decaying.md](decaying.md)) | "
+        + (f"{sum(cpu) / 3600:.1f} CPU-h |" if cpu else "- |")
     )
     notes = (
         "\nThe full-scale folders live outside the repository (several hundred MB); the "
