@@ -88,17 +88,17 @@ def windows(n: int, batches: int) -> dict[str, tuple[int, int]]:
 
 
 def compare(dec: dict, const: dict, zero: dict, lo: int, hi: int) -> dict:
-    """The window's statistics of one cell: decaying vs constant and vs gamma = 0."""
+    """The window's statistics of one cell: decaying vs constant and vs gamma = 0, and
+    constant vs gamma = 0 (on these seeds)."""
 
     def score(runs: dict) -> np.ndarray:
         return np.array([runs[s][lo:hi].mean() for s in sorted(runs)])
 
     d, c, z = score(dec), score(const), score(zero)
-    row = {"n": (d.size, c.size), "mean": (d.mean(), c.mean())}
-    if c.size:
-        row.update(p_const=mwu(d, c), delta_const=cliffs_delta(d, c))
-    if z.size:
-        row.update(p_zero=mwu(d, z), delta_zero=cliffs_delta(d, z))
+    row = {"n": (d.size, c.size), "mean": (d.mean(), c.mean(), z.mean())}
+    for key, x, y in (("const", d, c), ("zero", d, z), ("czero", c, z)):
+        if x.size and y.size:
+            row.update({f"p_{key}": mwu(x, y), f"delta_{key}": cliffs_delta(x, y)})
     return row
 
 
@@ -131,7 +131,7 @@ def analyse(runs: Path, angle: str) -> dict | None:
             for g in gammas:
                 r = compare(dec.get((irf, g), {}), const.get((irf, g), {}), zero[irf], lo, hi)
                 rows[name].append({"irf": irf, "gamma": g, **r})
-        for key in ("p_const", "p_zero"):
+        for key in ("p_const", "p_zero", "p_czero"):
             tested = [r for r in rows[name] if key in r]
             for r, ph in zip(tested, holm([r[key] for r in tested]), strict=True):
                 r[key + "_holm"] = float(ph)
@@ -141,9 +141,12 @@ def analyse(runs: Path, angle: str) -> dict | None:
         for g in gammas:
             reach[(irf, g)] = (_n_reached(dec.get((irf, g), {})),
                                _n_reached(const.get((irf, g), {})))  # fmt: skip
+    # a decaying factor from gamma = 0 is the constant 0: the same runs, bit for bit
+    const0 = const.get((IRFS[0], 0.0), {})
+    same = sum(s in const0 and np.array_equal(y, const0[s]) for s, y in zero[IRFS[0]].items())
     return {"angle": angle, "folder": folder, "n": n, "batches": batches, "seeds": seeds,
             "gammas": gammas, "rows": rows, "reach": reach, "dec": dec, "const": const,
-            "zero": zero}  # fmt: skip
+            "zero": zero, "same_gamma0": (same, len(zero[IRFS[0]]))}  # fmt: skip
 
 
 def _n_reached(runs: dict) -> int:
@@ -162,12 +165,13 @@ def table(a: dict) -> str:
     for name, rows in a["rows"].items():
         out += [f"**{name}**", "",
                 "| IRF | gamma | runs (decaying / constant) | mean R_ex: decaying | constant "
-                "| decaying vs constant: delta (p_Holm) | decaying vs gamma = 0: delta (p_Holm) |",
-                "|---|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
+                "| gamma = 0 | decaying vs constant | decaying vs gamma = 0 "
+                "| constant vs gamma = 0 |",
+                "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
         for r in rows:
             out.append(f"| {r['irf']} | {100 * r['gamma']:g} % | {r['n'][0]} / {r['n'][1]} | "
-                       f"{r['mean'][0]:.0f} | {r['mean'][1]:.0f} | {_p(r, 'const')} | "
-                       f"{_p(r, 'zero')} |")  # fmt: skip
+                       f"{r['mean'][0]:.0f} | {r['mean'][1]:.0f} | {r['mean'][2]:.0f} | "
+                       f"{_p(r, 'const')} | {_p(r, 'zero')} | {_p(r, 'czero')} |")  # fmt: skip
         out.append("")
     out += ["**runs reaching 1000** (the 50-batch moving mean of R_ex)", "",
             "| IRF | gamma = 0 | " + " | ".join(f"{100 * g:g} %: decaying / constant"
@@ -251,11 +255,12 @@ def page(analyses: list[dict], png_rel: str, reading: str) -> str:
         "```",
         "",
         "Each cell: a run's mean R_ex over the window, the two-sided Mann-Whitney U",
-        "p-value and Cliff's delta (positive: the decaying factor's typical run is",
+        "p-value and Cliff's delta (positive: the typical run of the first-named is",
         "higher), Holm-adjusted over the cells of one angle input, comparison and",
         "window. gamma = 0 is the decaying folder's own (a decaying factor from 0 is",
-        "the constant 0; checked bit-identical). The constant-factor runs are the",
-        "full-scale folders' runs of the same seeds.",
+        "the constant 0; the sections say how many equal the full-scale folder's bit",
+        "for bit). The constant-factor runs are the full-scale folders' runs of the",
+        "same seeds.",
         "",
         f"**Reading.** {reading}" if reading else "",
         "",
@@ -267,7 +272,10 @@ def page(analyses: list[dict], png_rel: str, reading: str) -> str:
         body += [f"## Controller B, {a['angle']} angle input", "",
                  f"Folder `{a['folder']}`: {sum(len(c) for k, c in a['dec'].items() if k[1] > 0)}"
                  f" decaying runs and {len(a['zero']['pi'])} gamma = 0 runs, seeds "
-                 f"{_seed_range(a['seeds'])}, {a['batches']} batches each.", "",
+                 f"{_seed_range(a['seeds'])}, {a['batches']} batches each; "
+                 "{} of its {} gamma = 0 runs equal the constant-factor folder's of the same "
+                 "seed bit for bit. Comparisons: Cliff's delta (p_Holm).".format(*a["same_gamma0"]),
+                 "",
                  table(a), ""]  # fmt: skip
     return "\n".join(head + body)
 

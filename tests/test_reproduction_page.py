@@ -128,7 +128,8 @@ def test_decaying_factor_page_compares_against_the_constant_factor_on_the_same_s
     """Decaying runs at 0 while the factor is on and at 2000 after it, constant and
     gamma = 0 runs at 0: complete separation after batch N (exact Mann-Whitney p for
     8 vs 8 = 2 / C(16, 8), Holm x 4), none before; constant-factor seeds the decaying
-    folder lacks (here at 1e6) are left out."""
+    folder lacks (here at 1e6) are left out; the gamma = 0 runs the folders share are
+    counted where bit-identical."""
     dg = importlib.import_module("decaying_gamma")
     runs = tmp_path / "runs"
     dec, const = runs / "cartpole-B-decaying-wrapped", runs / "cartpole-B-wrapped"
@@ -149,9 +150,12 @@ def test_decaying_factor_page_compares_against_the_constant_factor_on_the_same_s
                     write_record(dec, irf, g, seed, y, extra={**extra, "combiner_params": cp})
         if seed < 8:
             cp0 = {"gamma": 0.0, "scale": 4000.0, "zero_at": n}
-            write_record(dec, ["entropy", "pi"], 0.0, seed, rng.normal(0, 1, BATCHES),
-                         r_in_by={"entropy": 0.4, "pi": 0.2},
+            y0 = rng.normal(0, 1, BATCHES)
+            write_record(dec, ["entropy", "pi"], 0.0, seed, y0, r_in_by={"entropy": 0.4, "pi": 0.2},
                          extra={**extra, "combiner_params": cp0})  # fmt: skip
+            y0c = y0 if seed < 6 else y0 + 1e-9  # the same run in both folders for 6 seeds
+            write_record(const, ["entropy", "pi"], 0.0, seed, y0c,
+                         r_in_by={"entropy": 0.4, "pi": 0.2})  # fmt: skip
     a = dg.analyse(runs, "wrapped")
     assert a["n"] == n and a["seeds"] == set(range(8)) and a["gammas"] == [0.025, 0.05]
     p_exact = 2 / math.comb(16, 8)
@@ -163,6 +167,8 @@ def test_decaying_factor_page_compares_against_the_constant_factor_on_the_same_s
         )
         assert abs(row["mean"][1]) < 1.0  # seeds 8, 9 of the constant folder left out
     assert all(abs(row["delta_const"]) < 1.0 for row in on)
+    assert all(abs(row["delta_czero"]) < 1.0 and row["n"] == (8, 8) for row in on + alone + final)
+    assert a["same_gamma0"] == (6, 8)
     assert a["reach"][("pi", 0.0)] == (0, 8) and a["reach"][("pi", 0.05)] == (8, 0)
     out = tmp_path / "docs" / "decaying.md"
     monkeypatch.setattr(sys, "argv", ["decaying_gamma.py", "--runs", str(runs), "--out", str(out)])
