@@ -119,7 +119,13 @@ def test_irf_alignment_ranks_and_group_means(page_mod, tmp_path):
     assert rows["pi"]["rho"] == pytest.approx(-1.0) and rows["entropy"]["rho"] == pytest.approx(1.0)
     assert rows["pi"]["r_in_reached"] == pytest.approx(pi[3:].mean())
     assert rows["pi"]["r_in_others"] == pytest.approx(pi[:3].mean())
-    assert "| pi | 5 | -1.00 |" in align.table(list(rows.values()))
+    assert rows["pi"]["n_below"] == 1 and rows["pi"]["r_in_below"] == pytest.approx(pi[0])
+    assert rows["pi"]["n_between"] == 2 and rows["pi"]["r_in_between"] == pytest.approx(
+        pi[1:3].mean()
+    )
+    text = align.table(list(rows.values()))
+    assert "| pi | 5 | -1.00 |" in text
+    assert f"| 2: {pi[1:3].mean():.3f} | 1 (l = 10): 0.900 |" in text
 
 
 def test_decaying_factor_page_compares_against_the_constant_factor_on_the_same_seeds(
