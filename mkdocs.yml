@@ -31,6 +31,7 @@ nav:
       - Sweeps, sweep files, clusters: experiments.md
       - Results, statistics, figures: results.md
       - "The paper's experiments: status": reproduction.md
+      - "Beyond the paper: a decaying factor": decaying.md
   - Benchmarks: benchmarks.md
   - How the docs are tested: docs-tests.md
 markdown_extensions:

@@ -280,7 +280,29 @@ def page(analyses: list[dict], png_rel: str, reading: str) -> str:
     return "\n".join(head + body)
 
 
-READING = ""
+#: written by hand from the tables below, at 20 seeds per cell and angle input
+READING = """\
+Not supported on the cart-pole, in either regime (20 seeds per cell, so
+only large effects show). With the wrapped angle input, where the constant
+factor holds the typical run back, decaying it does not undo the cost:
+after the factor has reached 0 (batches 5001-10000, R_ex alone) the typical
+decaying run is still significantly worse than gamma = 0 in all 4 cells
+(Cliff's delta -0.40 to -0.62, p_Holm <= 0.032), and so at the end (-0.40
+to -0.64), while no cell differs from the constant factor (|delta| <= 0.28,
+p_Holm >= 0.53). What the IRF did in the first 5000 batches stays; our
+reading: the search distribution has settled where the IRF paid (a turning
+pole, see the alignment tables of [reproduction.md](reproduction.md)), and
+R_ex alone does not move it out within the next 5000. With the unwrapped
+input, where PI at a constant 2.5 % helps (final R_ex 867 against 276 at
+gamma = 0 on these seeds, 7 of 20 runs balancing against 2), decaying it
+keeps part of the benefit (final 440, 4 of 20; delta +0.48 against gamma =
+0, p_Holm 0.039) and gives up the rest (delta -0.43 against the constant
+factor, p_Holm 0.077); entropy decays to the same as its constant factor
+(|delta| <= 0.09). So the decaying factor helps in neither regime: where
+the constant IRF harms, the harm outlasts it; where it helps, part of the
+help goes with it. This is against the Discussion's expectation that a
+decaying factor would avoid the constant factor's "disadvantage [...] in
+the asymptotic limit"."""
 
 
 def main() -> None:

@@ -118,10 +118,12 @@ helps, "an exploration until the ERF is triggered" (Discussion), but here
 it holds for PI and not for entropy, the opposite of the paper's "the
 performance of the PI was either equal or worse compared to the entropy in
 all cases". Over the gamma = 0 runs the rank correlation of final R_ex and
-R_in is about zero (+0.03 PI, +0.04 entropy), since most runs leave the
-pole hanging (R_ex 0, low R_in); the 8 that balance still end at lower R_in
-than the others (PI 0.52 against 0.64, entropy 0.58 against 0.79), as with
-the wrapped input. The wrapped input (the section above) shows none of the
+R_in is about zero (+0.03 PI, +0.04 entropy) because R_in is not monotone in
+R_ex here: the 78 runs that leave the pole hanging (final R_ex < 10) end at
+R_in 0.62 (PI) and 0.76 (entropy), the 14 that turn it over at 0.80 and
+0.98, the 8 that balance at 0.52 and 0.58. From the hanging pole both IRFs
+point towards turning it over, which is the way up; once up, balancing
+costs R_in, as with the wrapped input. The wrapped input (the section above) shows none of the
 benefit: which angle input the controller sees decides whether PI helps or
 holds the typical run back, and the paper does not say which it used
 ([cartpole.md](cartpole.md)).""",
@@ -192,6 +194,31 @@ Mann-Whitney p = 0.36).""",
     ),
 }
 
+#: written by hand from the sections below (their seed counts are in the status table)
+SUMMARY = """\
+**In short.** On the paper's own figure (controller B, the wrapped angle
+input, 100 seeds x 10000 batches) none of its cart-pole statements holds:
+on the means it plotted no gamma > 0 cell differs from gamma = 0 after
+Holm, and the typical run is significantly *worse* with either IRF in 22 of
+24 tested cells. Controllers C and D (20 seeds) show the same, more
+strongly (worse at the end in all 8 cells each); A never balances. Why,
+measured: over the runs that learn from R_ex alone, the final R_in of both
+IRFs is highest where R_ex is lowest (Spearman rho -0.74 to -0.97 for B
+wrapped, C, D): an IRF of the pole angle pays for a pole that keeps turning
+over, the behaviour the task has to leave. With the unwrapped angle input
+(full scale) learning from R_ex alone mostly fails, and there PI at 2.5-5 %
+helps the typical run in every window, at 2.5 and 3.75 % the means too,
+also at the end (34 and 28 of 100 runs balance, against 8), while entropy
+lifts the typical run off zero but not into balancing (worse on the means
+at 3.75-5 %): the opposite of the paper's ranking of the two, and the
+paper's "exploration until the ERF is triggered" where the task gives no
+gradient. The angle input, which the paper does not state, decides which
+of the two regimes a reproduction sees. The decaying combination factor
+the paper's Discussion proposes helps in neither (20 seeds,
+[decaying.md](decaying.md)).
+
+"""
+
 STATIC_ROWS = """\
 | hexapod locomotion | `infomotiv sweep paper:hexapod-locomotion --out results/locomotion` | 100 seeds x 250 batches, 900 runs | gamma 0: 20 seeds, central CPG layout ([hexapod_converge.md](hexapod_converge.md)); gamma 1 %: 6 seeds, the modular layout before ([hexapod.md](hexapod.md)); T = 1000 iterations | ~70 s CPU per run: 18 CPU-h |
 | hexapod self-rescue, h = 0 / 0.1 / 0.2 | `infomotiv sweep paper:hexapod-rescue-h0 --out results/rescue-h0` (`-h0.1`, `-h0.2`) | 30 seeds x 5000 / 7000 / 35000 batches | h = 0: 10 seeds x 600 batches, gamma 0 and 1 %, PI (current model); h = 0.1: 2 seeds x 150 batches, an earlier contact model ([hexapod.md](hexapod.md)) | 0.78 h summed run time for the 20 runs at h = 0; full scale ~350 CPU-h (PI panels), ~630 CPU-h with entropy: a cluster job ([hexapod.md](hexapod.md)) |
@@ -240,10 +267,12 @@ The gamma = 0 runs learn from R_ex alone and only log R_in, so their final
 R_in describes the behaviour they learned without pulling on it. Over them:
 Spearman's rho between a run's final R_ex and its final R_in (means over the
 last 10 % of the batches), and the mean final R_in of the runs whose final
-R_ex reaches 1000 (swung up and balanced) against the others
-(`benchmarks/irf_alignment.py`). A negative rho means the IRF pays most for
-what the task has to leave behind; the paper says the task "contradicted the
-maximisation of the entropy and PI" (Discussion), without measuring it."""
+R_ex reaches 1000 (swung up and balanced) against the others, split into
+those that earn at least 10 (a pole turning over earns 200-600) and those
+below 10 (the pole left hanging) (`benchmarks/irf_alignment.py`). A negative
+rho means the IRF pays most for what the task has to leave behind; the paper
+says the task "contradicted the maximisation of the entropy and PI"
+(Discussion), without measuring it."""
 
 
 def _status(exp: Experiment, records: list) -> tuple[str, int]:
@@ -390,7 +419,7 @@ def main() -> None:
         "machine shared by several jobs (a 10000-batch cart-pole run takes 13-15 s on an "
         "idle core, up to ~100 s under load), so it overstates the CPU time.\n\n"
     )
-    at_a_glance = GLANCE_HEAD + "\n".join(glance) + "\n\n" if glance else ""
+    at_a_glance = GLANCE_HEAD + "\n".join(glance) + "\n\n" + SUMMARY if glance else ""
     page = HEAD + "\n".join(rows) + "\n" + STATIC_ROWS + notes + at_a_glance + "\n\n".join(sections)
     write_text(args.out, page)
     print(f"wrote {args.out}")
