@@ -262,7 +262,7 @@ def page(analyses: list[dict], png_rel: str, reading: str) -> str:
         "for bit). The constant-factor runs are the full-scale folders' runs of the",
         "same seeds.",
         "",
-        f"**Reading.** {reading}" if reading else "",
+        f"**Reading.**{_stale(analyses)} {reading}" if reading else "",
         "",
         f"![mean R_ex, constant and decaying factor]({png_rel})",
         "",
@@ -280,7 +280,19 @@ def page(analyses: list[dict], png_rel: str, reading: str) -> str:
     return "\n".join(head + body)
 
 
-#: written by hand from the tables below, at 20 seeds per cell and angle input
+#: written by hand from the tables below, at READING_SEEDS seeds per cell and angle input
+READING_SEEDS = 20
+
+
+def _stale(analyses: list[dict]) -> str:
+    """Says when the folders hold other seeds than the reading was written at."""
+    held = sorted({len(a["seeds"]) for a in analyses})
+    if held == [READING_SEEDS]:
+        return f" *(written at {READING_SEEDS} seeds)*"
+    return (f" *(written at {READING_SEEDS} seeds; the tables below now hold "
+            f"{' / '.join(map(str, held))}: check it against them)*")  # fmt: skip
+
+
 READING = """\
 Not supported on the cart-pole, in either regime (20 seeds per cell, so
 only large effects show). With the wrapped angle input, where the constant

@@ -409,7 +409,8 @@ def main() -> None:
         "| decaying combination factor, controller B, both angle inputs (the paper's "
         "Discussion's proposal) | `infomotiv sweep benchmarks/sweeps/cartpole-B-decaying.toml "
         "[--task-param angle_input=unwrapped] --out DIR` | (not in the paper) | "
-        f"{len(dec_runs)} of 200 runs, 20 seeds x 10000 batches ([decaying.md](decaying.md)) | "
+        f"{len(dec_runs)} runs, {len({r.config['seed'] for r in dec_runs})} seeds x 10000 "
+        "batches, 5 per seed and angle input ([decaying.md](decaying.md)) | "
         + (f"{sum(cpu) / 3600:.1f} CPU-h |" if cpu else "- |")
     )
     notes = (

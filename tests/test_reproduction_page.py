@@ -181,5 +181,6 @@ def test_decaying_factor_page_compares_against_the_constant_factor_on_the_same_s
     dg.main()
     text = out.read_text()
     assert "| pi | 0 of 8 | 8 / 0 | 8 / 0 |" in text
+    assert f"*(written at {dg.READING_SEEDS} seeds; the tables below now hold 8: check" in text
     assert "![mean R_ex, constant and decaying factor](img/cartpole_B_decaying.png)" in text
     assert (tmp_path / "docs" / "img" / "cartpole_B_decaying.png").stat().st_size > 10_000
