@@ -32,6 +32,7 @@ import math
 import os
 import sys
 from collections import defaultdict
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +46,7 @@ from infomotiv.experiments.plot import moving_mean  # noqa: E402
 from infomotiv.experiments.results import (  # noqa: E402
     Record,
     cliffs_delta,
+    final_mean,
     first_reach,
     holm,
     load_records,
@@ -77,22 +79,22 @@ def zero_at(records: list[Record]) -> int:
     return int(ns.pop())
 
 
-def windows(n: int, batches: int) -> dict[str, tuple[int, int]]:
-    """Window name -> (lo, hi): batches lo+1..hi, 1-based inclusive."""
+def windows(n: int, batches: int) -> dict[str, Callable[[np.ndarray], float]]:
+    """Window name -> a run's score: its mean R_ex over batches 1-n, over n+1 to the
+    end, and the cell tables' final R_ex (:func:`final_mean`)."""
     if not 0 < n < batches:
         raise SystemExit(f"the factor must reach 0 inside the run: zero_at {n}, {batches} batches")
-    last = max(1, math.ceil(0.1 * batches - 1e-9))  # the cell tables' final window
-    return {f"batches 1-{n} (IRF on)": (0, n),
-            f"batches {n + 1}-{batches} (R_ex alone)": (n, batches),
-            "final (last 10 %)": (batches - last, batches)}  # fmt: skip
+    return {f"batches 1-{n} (IRF on)": lambda y: float(y[:n].mean()),
+            f"batches {n + 1}-{batches} (R_ex alone)": lambda y: float(y[n:].mean()),
+            "final (last 10 %)": final_mean}  # fmt: skip
 
 
-def compare(dec: dict, const: dict, zero: dict, lo: int, hi: int) -> dict:
+def compare(dec: dict, const: dict, zero: dict, window: Callable[[np.ndarray], float]) -> dict:
     """The window's statistics of one cell: decaying vs constant and vs gamma = 0, and
     constant vs gamma = 0 (on these seeds)."""
 
     def score(runs: dict) -> np.ndarray:
-        return np.array([runs[s][lo:hi].mean() for s in sorted(runs)])
+        return np.array([window(runs[s]) for s in sorted(runs)])
 
     d, c, z = score(dec), score(const), score(zero)
     row = {"n": (d.size, c.size), "mean": (d.mean(), c.mean(), z.mean())}
@@ -125,11 +127,11 @@ def analyse(runs: Path, angle: str) -> dict | None:
     gammas = sorted({g for _, g in dec if g > 0})
     zero = {irf: dec.get((irf, 0.0), {}) for irf in IRFS}
     rows: dict[str, list[dict]] = {}
-    for name, (lo, hi) in windows(n, batches).items():
+    for name, window in windows(n, batches).items():
         rows[name] = []
         for irf in IRFS:
             for g in gammas:
-                r = compare(dec.get((irf, g), {}), const.get((irf, g), {}), zero[irf], lo, hi)
+                r = compare(dec.get((irf, g), {}), const.get((irf, g), {}), zero[irf], window)
                 rows[name].append({"irf": irf, "gamma": g, **r})
         for key in ("p_const", "p_zero", "p_czero"):
             tested = [r for r in rows[name] if key in r]
@@ -198,10 +200,6 @@ def figure(analyses: list[dict], png: Path) -> None:
     colours = plt.get_cmap("viridis")(np.linspace(0.15, 0.85, max(1, len(analyses[0]["gammas"]))))
     for row, a in zip(axes, analyses, strict=True):
         for ax, irf in zip(row, IRFS, strict=True):
-
-            def mean_curve(runs: dict) -> np.ndarray:
-                return moving_mean(np.mean([runs[s] for s in sorted(runs)], axis=0), SMOOTH)
-
             if a["zero"][irf]:
                 ax.plot(mean_curve(a["zero"][irf]), color="black", lw=1.2,
                         label=f"gamma = 0 ({len(a['zero'][irf])} runs)")  # fmt: skip
@@ -226,6 +224,11 @@ def figure(analyses: list[dict], png: Path) -> None:
     fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
     atomic_write(png, lambda f: f.write(buf.getvalue()))
+
+
+def mean_curve(runs: dict) -> np.ndarray:
+    """Mean R_ex over the runs ({seed: R_ex}), as a SMOOTH-batch moving mean."""
+    return moving_mean(np.mean([runs[s] for s in sorted(runs)], axis=0), SMOOTH)
 
 
 def _seed_range(seeds: set[int]) -> str:
