@@ -23,7 +23,22 @@ __all__ = [
     "registry",
     "UnknownNameError",
     "PluginLoadError",
+    "OnlineBinned",
+    "BinnedEstimator",
 ]
+
+
+def __getattr__(name: str):
+    # imported on first use: the kernels' modules are not needed to list estimators
+    if name == "OnlineBinned":
+        from .online import OnlineBinned
+
+        return OnlineBinned
+    if name == "BinnedEstimator":
+        from .binned import BinnedEstimator
+
+        return BinnedEstimator
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 registry: Registry[Estimator] = Registry("estimator", "infomotiv.estimators", base=Estimator)
 
