@@ -263,6 +263,7 @@ class Registry(Generic[T]):
         ``params`` with an instance is an error).
         """
         if isinstance(name, str):
+            name, params = self._namespaced(name, params)
             spec_defaults = dict(self.spec(name).defaults)
             spec_defaults.update(params)
             factory = self.factory(name)
@@ -280,6 +281,20 @@ class Registry(Generic[T]):
         raise TypeError(
             f"{self.kind} must be a registered name (str), a class or an instance, got {name!r}"
         )
+
+    def _namespaced(self, name: str, params: dict[str, Any]) -> tuple[str, dict[str, Any]]:
+        """``"prefix:rest"`` for a registered ``prefix`` whose factory declares
+        ``registry_namespace = "param"``: the factory of ``prefix`` with
+        ``param=rest`` (e.g. ``"gym:Pendulum-v1"``); other names unchanged."""
+        if ":" not in name or name in self._explicit or name in self._discover():
+            return name, params
+        prefix, _, rest = name.partition(":")
+        if prefix not in self.available():
+            return name, params
+        param = getattr(self.factory(prefix), "registry_namespace", None)
+        if not param:
+            return name, params
+        return prefix, {param: rest, **params}
 
     def _check_params(self, name: str, factory: Callable[..., Any], params: dict) -> None:
         """Refuse keyword parameters the factory does not take, listing the valid ones.

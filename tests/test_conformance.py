@@ -30,6 +30,10 @@ TASK_PARAMS = {
     "cartpole-swingup": [{"horizon": 60}, {"controller": "D", "start_noise": 0.1, "horizon": 40}],
     "hexapod-locomotion": [{"horizon": 20}],
     "hexapod-rescue": [{"horizon": 20, "wall_height": 0.2}],
+    "gym": [
+        {"env_id": "Pendulum-v1", "horizon": 30},
+        {"env_id": "CartPole-v1", "horizon": 40, "observation_indices": [0, 2]},
+    ],
 }
 COMBINER_PARAMS = {
     "linear": [{"gamma": 0.0125, "scale": 4000.0}, {}],
@@ -72,6 +76,8 @@ def test_conformance(name, params, check):
 @pytest.mark.parametrize("name, params, check", list(_cases(tasks.registry, TASK_PARAMS,
                          task_checks)))  # fmt: skip
 def test_task_conformance(name, params, check):
+    if name == "gym":
+        pytest.importorskip("gymnasium")  # the [gym] extra
     check(lambda: tasks.get(name, **params))
 
 

@@ -40,6 +40,7 @@ def __getattr__(name: str):
         return BinnedEstimator
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
+
 registry: Registry[Estimator] = Registry("estimator", "infomotiv.estimators", base=Estimator)
 
 

@@ -81,6 +81,10 @@ class Task(ParamsMixin, abc.ABC):
     thresholds : tuple of float
         R_ex levels whose first crossing measures learning speed (the
         defaults of :func:`infomotiv.experiments.cells`; default none).
+    fixed_horizon : bool
+        True (default): every episode lasts ``horizon`` steps, so ``sensors``
+        has ``horizon`` rows; False: an episode may end earlier (at least one
+        row).
     failure_r_ex : float or None
         R_ex of an episode whose simulation failed
         (:class:`SimulationUnstableError`) during learning: the ERF's minimum,
@@ -95,6 +99,7 @@ class Task(ParamsMixin, abc.ABC):
     paper_batches: int | None = 10000
     thresholds: tuple[float, ...] = ()
     failure_r_ex: float | None = None
+    fixed_horizon: bool = True
 
     name: str = ""
     n_params: int

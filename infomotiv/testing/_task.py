@@ -59,7 +59,11 @@ def check_episode(make: Factory) -> None:
         assert isinstance(ep.r_ex, float) and math.isfinite(ep.r_ex), ep.r_ex
         s = ep.sensors
         assert isinstance(s, np.ndarray) and s.dtype == np.float64, type(s)
-        assert s.shape == (task.horizon, len(task.sensor_names)), s.shape
+        if getattr(task, "fixed_horizon", True):
+            assert s.shape == (task.horizon, len(task.sensor_names)), s.shape
+        else:  # an episode may end before the horizon, after at least one step
+            assert s.ndim == 2 and s.shape[1] == len(task.sensor_names), s.shape
+            assert 1 <= s.shape[0] <= task.horizon, f"{s.shape[0]} rows, horizon {task.horizon}"
         assert np.isfinite(s).all(), "sensor stream holds NaN or inf"
         assert isinstance(ep.info, dict)
 
