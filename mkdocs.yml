@@ -32,6 +32,7 @@ nav:
       - Results, statistics, figures: results.md
       - "The paper's experiments: status": reproduction.md
       - "Beyond the paper: a decaying factor": decaying.md
+      - "Intrinsic rewards for Gymnasium": gym.md
   - Benchmarks: benchmarks.md
   - How the docs are tested: docs-tests.md
 markdown_extensions:
