@@ -30,20 +30,15 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 from collections import defaultdict
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).parent))
-
-from paper_statements import mwu  # noqa: E402
-
-from infomotiv._io import atomic_write, write_text  # noqa: E402
-from infomotiv.experiments.plot import moving_mean  # noqa: E402
-from infomotiv.experiments.results import (  # noqa: E402
+from infomotiv._io import atomic_write, write_text
+from infomotiv.experiments.plot import moving_mean
+from infomotiv.experiments.results import (
     Record,
     cliffs_delta,
     final_mean,
@@ -51,6 +46,7 @@ from infomotiv.experiments.results import (  # noqa: E402
     holm,
     load_records,
 )
+from infomotiv.experiments.statements import mwu
 
 ANGLES = ("wrapped", "unwrapped")
 IRFS = ("pi", "entropy")

@@ -1,4 +1,5 @@
-"""benchmarks/reproduction_page.py: the docs page written from results folders.
+"""The paper report (``infomotiv report``, infomotiv.experiments.report) and the
+repository's docs page written with it (benchmarks/reproduction_page.py).
 
 The verdicts are checked on folders built so that the answer is known: every
 gamma > 0 run far above every gamma = 0 run (complete separation: the exact
@@ -8,19 +9,27 @@ below.
 
 from __future__ import annotations
 
+import base64
 import importlib
 import math
+import re
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
 
+from infomotiv.cli import main as cli
+from infomotiv.experiments import report as R
+from infomotiv.experiments import statements as S
+from infomotiv.experiments.alignment import alignment, table
 from infomotiv.experiments.results import load_records
 
 from .test_results import BATCHES, write_record
 
 BENCH = Path(__file__).parents[1] / "benchmarks"
+READINGS = BENCH / "reproduction_readings.toml"
 GAMMAS = (0.0125, 0.025, 0.0375, 0.05)
 
 
@@ -33,16 +42,17 @@ def page_mod():
         sys.path.remove(str(BENCH))
 
 
-def _sweep(out: Path, seeds: int, sign: float) -> None:
-    """Controller-B folder: gamma = 0 shared runs near 0, gamma > 0 runs near 100 sign."""
+def _sweep(out: Path, seeds: int, sign: float, controller: str = "B") -> None:
+    """A cart-pole folder: gamma = 0 shared runs near 0, gamma > 0 runs near 100 sign."""
     rng = np.random.default_rng(3)
     out.mkdir(parents=True)
     for seed in range(seeds):
         write_record(out, ["entropy", "pi"], 0.0, seed, rng.normal(0, 1, BATCHES),
-                     r_in_by={"entropy": 0.4, "pi": 0.2})  # fmt: skip
+                     r_in_by={"entropy": 0.4, "pi": 0.2}, controller=controller)  # fmt: skip
         for irf in ("pi", "entropy"):
             for g in GAMMAS:
-                write_record(out, irf, g, seed, rng.normal(100 * sign, 1, BATCHES))
+                write_record(out, irf, g, seed, rng.normal(100 * sign, 1, BATCHES),
+                             controller=controller)  # fmt: skip
 
 
 def _run(page_mod, monkeypatch, runs: Path, tmp_path: Path) -> str:
@@ -53,43 +63,51 @@ def _run(page_mod, monkeypatch, runs: Path, tmp_path: Path) -> str:
     return out.read_text()
 
 
+def _verdict_rows(text: str, prefixes: tuple[str, ...]) -> list[list[str]]:
+    rows = [line for line in text.splitlines() if line.startswith(prefixes)]
+    return [[c.strip() for c in v.split("|")[2:4]] for v in rows]
+
+
 @pytest.mark.parametrize("sign", [+1.0, -1.0])
 def test_verdicts_and_status_from_the_records(page_mod, monkeypatch, tmp_path, sign):
     runs = tmp_path / "runs"
     _sweep(runs / "cartpole-B-wrapped", 8, sign)
     text = _run(page_mod, monkeypatch, runs, tmp_path)
     assert "72 of 900 runs, 8 whole seeds (0-7)" in text
-    assert text.count("not run yet") == 4  # unwrapped, A, C, D
-    verdicts = [line for line in text.splitlines() if line.startswith(("| PI-", "| H-1"))]
-    cols = [[c.strip() for c in v.split("|")[2:4]] for v in verdicts]
-    assert len(verdicts) == 5
+    readings = R.load_readings(READINGS)
+    # every other folder the readings name is a "not run yet" row
+    assert text.count("| not run yet |") == len(readings.folders) - 1
+    cols = _verdict_rows(text, ("| PI-", "| H-1"))
+    assert len(cols) == 5
     # both verdicts: on ranks (Mann-Whitney) and on means (permutation test)
     for ranks, means in cols:
         for v in (ranks, means):
             if sign > 0:
-                assert v == "supported", verdicts
+                assert v == "supported", cols
             else:
                 assert v.startswith("not supported; significantly lower than gamma = 0 in")
     # the hand-written reading says at how many seeds it was written
-    at = page_mod.READINGS["cartpole-B-wrapped"][0]
+    at = readings.folders["cartpole-B-wrapped"].written_at
     assert f"(written at {at} whole seeds; the tables below now hold 8:" in text
     assert (tmp_path / "img" / "cartpole_B_wrapped_full.png").stat().st_size > 0
+    assert "![learning curves](img/cartpole_B_wrapped_full.png)" in text
 
 
 def test_a_partial_seed_is_not_a_whole_seed(page_mod, monkeypatch, tmp_path):
     runs = tmp_path / "runs"
-    _sweep(runs / "cartpole-A", 3, 1.0)
+    _sweep(runs / "cartpole-A", 3, 1.0, controller="A")
     # seed 3: only its gamma = 0 run so far
     write_record(runs / "cartpole-A", ["entropy", "pi"], 0.0, 3, np.zeros(BATCHES),
-                 r_in_by={"entropy": 0.4, "pi": 0.2})  # fmt: skip
+                 r_in_by={"entropy": 0.4, "pi": 0.2}, controller="A")  # fmt: skip
     text = _run(page_mod, monkeypatch, runs, tmp_path)
     assert "28 of 180 runs, 3 whole seeds (0-2)" in text
+    # controller A gets controller B's statements, said to be applied to it
+    assert "### The paper's controller-B statements, tested on controller A" in text
 
 
-def test_mean_permutation_p_is_the_exact_one_for_small_samples(page_mod):
+def test_mean_permutation_p_is_the_exact_one_for_small_samples():
     from itertools import combinations
 
-    stats = importlib.import_module("paper_statements")
     x, y = np.array([1.0, 2.5, 3.0]), np.array([2.0, 4.0, 6.0, 7.0])
     pooled, obs = np.concatenate([x, y]), abs(x.mean() - y.mean())
     splits = list(combinations(range(7), 3))  # 35 < 9999: scipy enumerates them all
@@ -97,13 +115,22 @@ def test_mean_permutation_p_is_the_exact_one_for_small_samples(page_mod):
         abs(pooled[list(c)].mean() - np.delete(pooled, list(c)).mean()) >= obs - 1e-12
         for c in splits
     )
-    assert stats._mean_perm(x, y, seed=0) == pytest.approx(hits / len(splits))
+    assert S.mean_permutation_p(x, y, seed=0) == pytest.approx(hits / len(splits))
 
 
-def test_irf_alignment_ranks_and_group_means(page_mod, tmp_path):
+def test_welch_interval_is_scipys():
+    from scipy.stats import ttest_ind
+
+    rng = np.random.default_rng(0)
+    x, y = rng.normal(3, 1, 7), rng.normal(2, 3, 11)
+    ref = ttest_ind(x, y, equal_var=False).confidence_interval(0.95)
+    assert S.welch_ci(x, y) == pytest.approx((ref.low, ref.high), rel=1e-12)
+    assert all(math.isnan(v) for v in S.welch_ci([1.0], y))
+
+
+def test_irf_alignment_ranks_and_group_means(tmp_path):
     """R_in strictly decreasing in R_ex: rho = -1 (closed form); the group means are
     those of the values written; gamma > 0 runs do not count."""
-    align = importlib.import_module("irf_alignment")
     out = tmp_path / "runs"
     out.mkdir()
     levels = np.array([0.0, 300.0, 600.0, 1100.0, 1500.0])
@@ -114,7 +141,7 @@ def test_irf_alignment_ranks_and_group_means(page_mod, tmp_path):
                      r_in_by={"entropy": entropy[seed], "pi": pi[seed]})  # fmt: skip
         write_record(out, "pi", 0.025, seed, np.full(BATCHES, 5000.0 - level))
     records = load_records(out, complete_only=True)
-    rows = {r["irf"]: r for r in align.alignment(records, threshold=1000.0)}
+    rows = {r["irf"]: r for r in alignment(records, threshold=1000.0)}
     assert rows["pi"]["runs"] == 5 and rows["pi"]["n_reached"] == 2
     assert rows["pi"]["rho"] == pytest.approx(-1.0) and rows["entropy"]["rho"] == pytest.approx(1.0)
     assert rows["pi"]["r_in_reached"] == pytest.approx(pi[3:].mean())
@@ -123,9 +150,200 @@ def test_irf_alignment_ranks_and_group_means(page_mod, tmp_path):
     assert rows["pi"]["n_between"] == 2 and rows["pi"]["r_in_between"] == pytest.approx(
         pi[1:3].mean()
     )
-    text = align.table(list(rows.values()))
+    text = table(list(rows.values()))
     assert "| pi | 5 | -1.00 |" in text
     assert f"| 2: {pi[1:3].mean():.3f} | 1 (l = 10): 0.900 |" in text
+    # no threshold: rho alone
+    only = table(alignment(records, threshold=None, low=None))
+    assert "| pi | 5 | -1.00 |" in only and "t =" not in only
+
+
+# -- hexapod: equivalence and batches to threshold ----------------------------------
+
+LOCO = {"task": "hexapod-locomotion", "task_params": {}}
+
+
+def _locomotion(out: Path, shift: dict, sd: float = 0.1, seeds: int = 10) -> np.ndarray:
+    """Final distances: every cell the same values as gamma = 0 (permuted), so its
+    difference is exactly 0, plus ``shift[(irf, gamma)]`` metres."""
+    rng = np.random.default_rng(1)
+    base = 10.0 + sd * rng.standard_normal(seeds)
+    out.mkdir(parents=True)
+    for seed in range(seeds):
+        write_record(out, ["entropy", "pi"], 0.0, seed, np.full(BATCHES, base[seed]),
+                     r_in_by={"entropy": 0.4, "pi": 0.2}, extra=LOCO)  # fmt: skip
+        for irf in ("pi", "entropy"):
+            for k, g in enumerate(GAMMAS):
+                v = base[(seed + k + 1) % seeds] + shift.get((irf, g), 0.0)
+                write_record(out, irf, g, seed, np.full(BATCHES, v), extra=LOCO)
+    return base
+
+
+def _analysis(folder: Path, name: str, cells_df=None):
+    records = load_records(folder)
+    return S.analyse(S.load_statements(f"paper:{name}"), records, cells_df=cells_df)
+
+
+def test_locomotion_equivalence_is_supported_where_every_interval_is_inside_the_margin(tmp_path):
+    base = _locomotion(tmp_path / "loco", {})
+    a = _analysis(tmp_path / "loco", "hexapod-locomotion")
+    (v,) = a.verdicts
+    assert v["columns"][1][1].startswith("supported: every interval within +-10 %")
+    assert v["columns"][0][1].startswith("no cell differs")
+    rows = a.rows["L-1"]
+    assert len(rows) == 8
+    # the same values: difference 0, the interval Welch's (two equal samples)
+    from scipy.stats import ttest_ind
+
+    ref = ttest_ind(base, base, equal_var=False).confidence_interval(0.95)
+    for r in rows:
+        assert r["d"] == pytest.approx(0.0, abs=1e-12) and r["p"] == 1.0
+        assert r["ci"] == pytest.approx((ref.low, ref.high), rel=1e-9)
+        assert r["share_ci"][1] == pytest.approx(ref.high / base.mean(), rel=1e-9)
+    table_text = dict(a.tables)["L-1: final R_ex against gamma = 0"]
+    assert "| pi | 1.25 % | 10 |" in table_text and "| yes |" in table_text
+
+
+def test_locomotion_a_shifted_cell_is_not_equivalent_and_a_noisy_one_undecided(tmp_path):
+    _locomotion(tmp_path / "shift", {("pi", 0.05): 3.0})
+    (v,) = _analysis(tmp_path / "shift", "hexapod-locomotion").verdicts
+    assert v["columns"][1][1] == "not supported: the interval excludes 0 in 1 of 8"
+    # complete separation, 10 vs 10: exact p = 2 / C(20, 10), Holm x 8 < 0.05
+    assert v["columns"][0][1] == ("not supported: differs from gamma = 0 in 1 of 8 "
+                                  "(lower in 0, higher in 1)")  # fmt: skip
+    # wide intervals (sd 3 m at a 10 m mean, 4 runs): no difference, no equivalence
+    _locomotion(tmp_path / "noisy", {}, sd=3.0, seeds=4)
+    (v,) = _analysis(tmp_path / "noisy", "hexapod-locomotion").verdicts
+    assert v["columns"][1][1].startswith("undecided: no cell differs, but 8 of 8 intervals")
+
+
+RESCUE_N = 150
+
+
+def _rescue(out: Path, h: float, jump0: int | None, jump1: int | None, seeds: int = 8) -> None:
+    """R_ex 0, then 10 from batch ``jump`` + seed + 1 on (None: never): the trailing
+    50-batch moving mean reaches 5 at batch jump + seed + 25 (25 of its 50 batches
+    at 10; from batch 50 on, the first with a full window)."""
+    extra = {"task": "hexapod-rescue", "task_params": {"wall_height": h}}
+    out.mkdir(parents=True)
+    for seed in range(seeds):
+        for gamma, jump, irf in ((0.0, jump0, ["entropy", "pi"]), (0.01, jump1, "pi")):
+            y = np.zeros(RESCUE_N)
+            if jump is not None:
+                y[jump + seed :] = 10.0
+            kw = {"r_in_by": {"entropy": 0.4, "pi": 0.2}} if gamma == 0 else {}
+            write_record(out, irf, gamma, seed, y, extra={**extra, "gamma": gamma,
+                         "combiner_params": {"gamma": gamma, "scale": 1.0}}, **kw)  # fmt: skip
+
+
+def test_rescue_fewer_batches_with_the_irf_is_supported_with_known_medians(tmp_path):
+    _rescue(tmp_path / "h0", 0.0, jump0=80, jump1=40)
+    a = _analysis(tmp_path / "h0", "hexapod-rescue")
+    (v,) = a.verdicts  # only the h = 0 statement applies
+    assert v["id"] == "R-0" and v["columns"][0][1] == "supported"
+    assert v["columns"][1][1] == "- (no log-rank p in the cell tables)"
+    zero, one = a.rows["R-0"]
+    # first batch of seed s: jump + s + 25; medians over s = 0..7: jump + 3.5 + 25
+    assert zero["median"] == 80 + 3.5 + 25 and one["median"] == 40 + 3.5 + 25
+    assert one["p"] == pytest.approx(2 / math.comb(16, 8)) and one["delta"] == -1.0
+    assert zero["paper"] == 500 and one["paper"] == 250
+    # a log-rank p in the cell tables (experiments.cells' p_logrank, when present) is used
+    import pandas as pd
+
+    cells = pd.DataFrame([{"irf": "pi", "gamma": 0.0, "p_logrank": {5.0: math.nan}},
+                          {"irf": "pi", "gamma": 0.01, "p_logrank": {5.0: 0.003}}])  # fmt: skip
+    a = _analysis(tmp_path / "h0", "hexapod-rescue", cells_df=cells)
+    assert a.verdicts[0]["columns"][1][1] == "supported"
+    assert "| 0.003 | 0.003 |" in dict(a.tables)["R-0: batches to R_ex = 5 (50-batch moving mean)"]
+
+
+def test_rescue_censored_runs_rank_last_and_the_opposite_is_said(tmp_path):
+    # h = 0.1: gamma = 0 reaches 5 early, gamma = 1 % never (censored at its last batch)
+    _rescue(tmp_path / "h01", 0.1, jump0=10, jump1=None)
+    a = _analysis(tmp_path / "h01", "hexapod-rescue")
+    (v,) = a.verdicts
+    assert v["id"] == "R-0.1"
+    assert v["columns"][0][1] == ("not supported; significantly more batches than gamma = 0 "
+                                  "in 1 of 1")  # fmt: skip
+    zero, one = a.rows["R-0.1"]
+    assert one["n_reached"] == 0 and math.isinf(one["median"]) and one["delta"] == 1.0
+    text = dict(a.tables)["R-0.1: batches to R_ex = 5 (50-batch moving mean)"]
+    assert f"| 1 % | 8 | 0 | > {RESCUE_N} | 350 |" in text
+
+
+def test_report_of_hexapod_folders_and_the_self_contained_html(tmp_path):
+    runs = tmp_path / "runs"
+    _locomotion(runs / "hexapod-locomotion", {})
+    _rescue(runs / "hexapod-rescue-h0", 0.0, jump0=80, jump1=40)
+    md = tmp_path / "out" / "report.md"
+    res = CliRunner().invoke(cli, ["report", str(runs / "hexapod-locomotion"),
+                                   str(runs / "hexapod-rescue-h0"), "--out", str(md)])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    text = md.read_text()
+    assert "| L-1: neither PI nor entropy changes" in text and "| R-0: h = 0" in text
+    # the rescue folder gets the batches-to-threshold figure beside its curves
+    assert "![batches to threshold](img/hexapod_rescue_h0_thresholds.png)" in text
+    pngs = sorted(p.name for p in (tmp_path / "out" / "img").iterdir())
+    assert pngs == ["hexapod_locomotion_full.png", "hexapod_rescue_h0_full.png",
+                    "hexapod_rescue_h0_thresholds.png"]  # fmt: skip
+    page = tmp_path / "page.html"
+    res = CliRunner().invoke(cli, ["report", str(runs / "hexapod-locomotion"),
+                                   str(runs / "hexapod-rescue-h0"), "--html", "--out",
+                                   str(page)])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    doc = page.read_text()
+    assert not re.search(r"(src|href)=\"(https?:)?//", doc) and "<script" not in doc
+    assert "<link" not in doc and not (tmp_path / "img").exists()
+    images = re.findall(r'src="data:image/png;base64,([^"]+)"', doc)
+    assert len(images) == 3
+    # the embedded figures are the Markdown report's PNGs, byte for byte
+    embedded = sorted(base64.b64decode(b) for b in images)
+    on_disk = sorted((tmp_path / "out" / "img" / p).read_bytes() for p in pngs)
+    assert embedded == on_disk
+    # every Markdown table is an HTML table with as many rows
+    md_tables = len(re.findall(r"^\|[-:|]+\|$", text, flags=re.M))
+    assert doc.count("<table>") == md_tables
+
+
+def test_markdown_to_html_inline_and_tables(tmp_path):
+    doc = R.markdown_to_html("# T\n\nA **b** *c* `x < y` [d](d.md).\n\n"
+                             "| a | b |\n|---|---:|\n| 1 | 2 |\n", base=tmp_path)  # fmt: skip
+    assert "<h1>T</h1>" in doc and "<strong>b</strong>" in doc and "<em>c</em>" in doc
+    assert "<code>x &lt; y</code>" in doc and '<a href="d.md">d</a>' in doc
+    assert '<td class="r">2</td>' in doc and "<th>a</th>" in doc
+    with pytest.raises(R.ReportError, match="figure .*missing.png not found"):
+        R.markdown_to_html("![f](missing.png)\n", base=tmp_path)
+
+
+def test_bad_statements_and_readings_files_name_the_problem(tmp_path):
+    base = 'task = "cartpole-swingup"\n[windows.final]\nfinal = true\n'
+    with pytest.raises(S.StatementError, match="kind must be one of"):
+        S.read_statements(base + '[[statement]]\nid = "x"\ntext = "t"\nkind = "bigger"\n'
+                          'irf = "pi"\ngammas = [0.01]\n', "f.toml")  # fmt: skip
+    with pytest.raises(S.StatementError, match="f.toml: statement 0: an equivalence statement "
+                                               "needs margin"):  # fmt: skip
+        S.read_statements(base + '[[statement]]\nid = "x"\ntext = "t"\nkind = "equivalence"\n'
+                          'irf = "pi"\ngammas = [0.01]\n', "f.toml")  # fmt: skip
+    with pytest.raises(S.StatementError, match="window 'early' is not in"):
+        S.read_statements(base + '[[statement]]\nid = "x"\ntext = "t"\nkind = "difference"\n'
+                          'irf = "pi"\ngammas = [0.01]\ndirection = "higher"\n'
+                          'window = "early"\n', "f.toml")  # fmt: skip
+    with pytest.raises(S.StatementError, match="no shipped statements 'paper:nope'"):
+        S.load_statements("paper:nope")
+    with pytest.raises(R.ReportError, match=r"folders.x.seeds must be int"):
+        R.read_readings('[folders.x]\nseeds = "20"\n', "r.toml")
+    with pytest.raises(R.ReportError, match="folders.x: unknown key 'seed'"):
+        R.read_readings("[folders.x]\nseed = 20\n", "r.toml")
+    # every shipped file parses
+    assert {s.task for s in S.statement_sets()} == {
+        "cartpole-swingup", "hexapod-locomotion", "hexapod-rescue"}  # fmt: skip
+
+
+def test_cli_report_errors(tmp_path):
+    res = CliRunner().invoke(cli, ["report"])
+    assert res.exit_code != 0 and "give at least one results folder" in res.output
+    res = CliRunner().invoke(cli, ["report", "--under", str(tmp_path)])
+    assert res.exit_code != 0 and "needs --readings" in res.output
 
 
 def test_decaying_factor_page_compares_against_the_constant_factor_on_the_same_seeds(
@@ -184,3 +402,26 @@ def test_decaying_factor_page_compares_against_the_constant_factor_on_the_same_s
     assert f"*(written at {dg.READING_SEEDS} seeds; the tables below now hold 8: check" in text
     assert "![mean R_ex, constant and decaying factor](img/cartpole_B_decaying.png)" in text
     assert (tmp_path / "docs" / "img" / "cartpole_B_decaying.png").stat().st_size > 10_000
+
+
+@pytest.mark.slow
+def test_report_of_a_tiny_real_sweep(tmp_path):
+    """Two seeds x 3 batches of the real cart-pole, gamma 0 and 1.25 % (PI): the
+    report runs on real records; PI-2 (it names 1.25 % only) is tested, the
+    statements naming cells that were not run say so."""
+    from infomotiv import experiments
+
+    out = tmp_path / "cartpole-B-wrapped"
+    experiments.sweep(out, task="cartpole-swingup", irf="pi", gamma=[0.0, 0.0125], seed=[0, 1],
+                      batches=3, engine="serial", progress=False,
+                      task_params={"controller": "B"})  # fmt: skip
+    md = tmp_path / "r.md"
+    planned = R.Readings(folders={out.name: R.FolderReading(runs=4, seeds=2)})
+    R.write_report([out], md, readings=planned)
+    text = md.read_text()
+    assert "| **complete**: 4 of 4 runs, 2 whole seeds (0-1), 3 batches |" in text
+    cols = {line.split("|")[1].split(":")[0].strip(): [c.strip() for c in line.split("|")[2:4]]
+            for line in text.splitlines() if line.startswith("| PI-")}  # fmt: skip
+    assert cols["PI-1"] == ["not yet testable (cells missing)"] * 2
+    assert cols["PI-2"][0] in ("supported", "partly supported", "not supported")
+    assert "![learning curves](img/cartpole_B_wrapped_full.png)" in text

@@ -1,6 +1,6 @@
 """Command-line interface: a thin click layer over the Python API, a module per
 command (``estimate``, ``run``, ``sweep``, ``results``, ``plot``, ``render``,
-``reproduce``, ``plugins``) and one for the shared option parsing. The library
+``reproduce``, ``report``, ``plugins``) and one for the shared option parsing. The library
 never imports this package.
 """
 
@@ -13,6 +13,7 @@ from .estimate import EXAMPLE_TRACE, estimate_command, load_trace
 from .plot import plot_command
 from .plugins import plugins_command
 from .render import render_command
+from .report import report_command
 from .reproduce import reproduce_command
 from .results import results_command
 from .run import run_command
@@ -29,7 +30,7 @@ def main() -> None:
 
 for _command in (
     estimate_command, run_command, sweep_command, results_command, plot_command, render_command,
-    reproduce_command, plugins_command,
+    reproduce_command, report_command, plugins_command,
 ):  # fmt: skip
     main.add_command(_command)
 
