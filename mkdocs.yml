@@ -30,6 +30,7 @@ nav:
   - Experiments:
       - Sweeps, sweep files, clusters: experiments.md
       - Results, statistics, figures: results.md
+      - "The paper report: infomotiv report": report.md
       - "The paper's experiments: status": reproduction.md
       - "Beyond the paper: a decaying factor": decaying.md
   - Benchmarks: benchmarks.md

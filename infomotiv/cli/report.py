@@ -36,9 +36,17 @@ __all__ = ["report_command"]
 )
 @click.option("--img", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Folder of the Markdown report's PNGs; default img/ beside --out.")  # fmt: skip
+@click.option(
+    "--statements", "statement_files", multiple=True,
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    help="A statements TOML (the format of infomotiv/experiments/paper/statements/) tested "
+         "besides the shipped ones (repeatable).",
+)  # fmt: skip
 @click.option("--smooth", type=int, default=100, show_default=True,
               help="Moving-mean window (batches) of the learning-curve figures.")  # fmt: skip
-def report_command(directories, out, as_html, readings, under, img, smooth) -> None:
+def report_command(
+    directories, out, as_html, readings, under, img, statement_files, smooth
+) -> None:  # fmt: skip
     """Write the report of the results folders DIRECTORIES: per folder its status
     (runs, whole seeds, batches), the paper's statements tested on it (rank test
     of the typical run and permutation test of the means, Holm-adjusted; for
@@ -46,6 +54,7 @@ def report_command(directories, out, as_html, readings, under, img, smooth) -> N
     self-rescue the batches to R_ex = 5), whether the IRF rewards what the task
     rewards, the cell table and the learning-curve figure."""
     from ..experiments.report import ReportError, load_readings, write_report
+    from ..experiments.statements import StatementError, load_statements, statement_sets
 
     if smooth < 1:
         raise click.BadParameter(f"must be >= 1, got {smooth}", param_hint="--smooth")
@@ -53,7 +62,8 @@ def report_command(directories, out, as_html, readings, under, img, smooth) -> N
         raise click.BadParameter("the HTML report embeds its figures", param_hint="--img")
     try:
         read = load_readings(readings) if readings is not None else None
-    except ReportError as exc:
+        sets = statement_sets() + [load_statements(p) for p in statement_files]
+    except (ReportError, StatementError) as exc:
         raise click.ClickException(str(exc)) from None
     folders = list(directories)
     if under is not None:
@@ -67,7 +77,8 @@ def report_command(directories, out, as_html, readings, under, img, smooth) -> N
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            write_report(folders, out, html_page=as_html, readings=read, img=img, smooth=smooth)
+            write_report(folders, out, html_page=as_html, readings=read, img=img, smooth=smooth,
+                         statements=sets)  # fmt: skip
         except (ReportError, ValueError, OSError) as exc:
             raise click.ClickException(str(exc).splitlines()[0]) from None
     seen = set()
