@@ -482,7 +482,8 @@ def report(
         title, command = _title_and_command(path or Path(name), reading, done, sweep)
         scale = _scale(None, reading, sweep)
         if not done:
-            rows.append(f"| {title} | `{command}` | {scale} | not run yet | - |")
+            status = f"none complete yet ({len(records)} in progress)" if records else "not run yet"
+            rows.append(f"| {title} | `{command}` | {scale} | {status} | - |")
             continue
         f = _Folder(path=path, name=name, reading=reading, records=records, sweep=sweep,
                     title=title, command=command)  # fmt: skip

@@ -623,10 +623,11 @@ def analyse(
     first_irf = statements[0].irfs[0]
     n_irf = sum(len(v) for k, v in groups.items() if k[0] == first_irf)
     irf_label = "PI" if first_irf == "pi" else first_irf
+    shared = any(len(r.irfs) > 1 for r in done)
     scale = (f"{n_irf} {irf_label}-cell runs, {min(irf_cells)}-{max(irf_cells)} runs per cell, "
              f"{'/'.join(map(str, sorted(lengths)))} batches per run"
              + (f", from `{where}`" if where else "")
-             + " (the gamma = 0 runs are shared by both IRFs).")  # fmt: skip
+             + (" (the gamma = 0 runs are shared by both IRFs)." if shared else "."))  # fmt: skip
     if len(lengths) > 1:
         scale += " Runs of different lengths: each window is the same fraction of each run."
     verdicts: list[dict[str, Any]] = []
