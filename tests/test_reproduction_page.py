@@ -339,6 +339,25 @@ def test_bad_statements_and_readings_files_name_the_problem(tmp_path):
         "cartpole-swingup", "hexapod-locomotion", "hexapod-rescue"}  # fmt: skip
 
 
+def test_status_rows_of_folders_without_complete_runs_and_status_only_ones(tmp_path):
+    """A folder with only incomplete runs is in progress; a status-only folder (the
+    readings say so) gets its counted status row and no section."""
+    busy, done = tmp_path / "busy", tmp_path / "learners"
+    busy.mkdir()
+    write_record(busy, "pi", 0.0125, 0, np.zeros(BATCHES), complete=False)
+    _sweep(done, 2, 1.0)
+    readings = R.Readings(
+        folders={"learners": R.FolderReading(title="learners", runs=18, seeds=2, status_only=True)}
+    )
+    text = R.report([busy, done], out=tmp_path / "r.md", readings=readings)
+    assert "| none complete yet (1 in progress) | - |" in text
+    assert "| learners | `infomotiv sweep paper:cartpole-B --out " in text
+    assert "| **complete**: 18 of 18 runs, 2 whole seeds (0-1), 60 batches |" in text
+    assert "## learners" not in text and not (tmp_path / "img").exists()
+    with pytest.raises(R.ReportError, match="no results folder"):
+        R.report([tmp_path / "nope"])
+
+
 def test_cli_report_errors(tmp_path):
     res = CliRunner().invoke(cli, ["report"])
     assert res.exit_code != 0 and "give at least one results folder" in res.output

@@ -243,7 +243,7 @@ def _status(f: _Folder) -> None:
     f.whole = len(whole)
 
 
-def _scale(f: _Folder | None, reading: FolderReading, sweep) -> str:
+def _scale(reading: FolderReading, sweep: tuple[str, Any] | None) -> str:
     if reading.scale is not None:
         return reading.scale
     if sweep is None:
@@ -480,7 +480,7 @@ def report(
         done = [r for r in records if r.complete]
         sweep = paper_sweep(done) if done else _named_sweep(reading.command)
         title, command = _title_and_command(path or Path(name), reading, done, sweep)
-        scale = _scale(None, reading, sweep)
+        scale = _scale(reading, sweep)
         if not done:
             status = f"none complete yet ({len(records)} in progress)" if records else "not run yet"
             rows.append(f"| {title} | `{command}` | {scale} | {status} | - |")
