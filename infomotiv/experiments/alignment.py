@@ -92,7 +92,8 @@ def table(rows: Sequence[dict]) -> str:
         sep += "---:|---:|"
     lines = [head, sep]
     for r in rows:
-        rho, p = ("-", "-") if math.isnan(r["rho"]) else (f"{r['rho']:+.2f}", f"{r['p']:.2g}")
+        rho = "-" if math.isnan(r["rho"]) else f"{r['rho']:+.2f}"
+        p = "-" if math.isnan(r["p"]) else f"{r['p']:.2g}"
         line = f"| {r['irf']} | {r['runs']} | {rho} | {p} |"
         if split_t:
             line += (f" {r['n_reached']} (t = {r['threshold']:g}) | {_f(r['r_in_reached'])} | "
