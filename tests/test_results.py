@@ -10,6 +10,7 @@ import warnings
 import numpy as np
 import pytest
 from scipy import stats
+from statsmodels.stats.multitest import multipletests
 
 from infomotiv import experiments
 
@@ -71,14 +72,23 @@ def final(y, fw=0.1):
 
 def test_results_has_one_row_per_run_with_its_grid_values(folder):
     out, arrays = folder
-    df = experiments.results(out)
+    df = experiments.results(out, thresholds=[1000, 5000], smooth=5)
     assert list(df.columns) == ["run_id", "irf", "gamma", "seed", "complete", "batches_done",
-                                "r_ex_final", "wall_time"]  # fmt: skip
+                                "r_ex_final", "batches_to", "wall_time"]  # fmt: skip
     assert len(df) == len(arrays) + 1 and (~df.complete).sum() == 1
     for row in df[df.complete].itertuples():
         y = arrays[(row.irf, row.gamma, row.seed)]
         assert row.r_ex_final == pytest.approx(y[-6:].mean(), rel=1e-12)
         assert row.batches_done == BATCHES and row.wall_time == 1.5 + row.seed
+        # batches_to: brute force over every 5-batch window (1-based batch), NaN if none
+        hits = [n for n in range(5, BATCHES + 1) if y[n - 5 : n].mean() >= 1000]
+        got = row.batches_to[1000.0]
+        assert (hits and got == hits[0]) or (not hits and math.isnan(got))
+        assert math.isnan(row.batches_to[5000.0])
+    reached = [r[1000.0] for r in df[df.complete].batches_to]
+    assert sum(map(math.isfinite, reached)) == 30  # 5 of 6 seeds jump (at 10..50) per cell
+    # the default thresholds are the task's (cart-pole: 1000), the default window 50
+    assert list(experiments.results(out).batches_to.iloc[0]) == [1000.0]
     df2 = experiments.results(out, final_window=0.5)
     row = df2[df2.complete].iloc[0]
     assert row.r_ex_final == pytest.approx(arrays[(row.irf, row.gamma, row.seed)][-30:].mean())
@@ -123,7 +133,8 @@ def test_cells_statistics_against_independent_references(folder):
         brute = sum(np.sign(a - b) for a in x for b in y0) / (len(x) * len(y0))
         assert row["effect_size"] == pytest.approx(brute, abs=1e-15)
     tested = df[df.gamma > 0]
-    np.testing.assert_allclose(tested.p_holm, R.holm(tested.p_value.to_numpy()))
+    holm_ref = multipletests(tested.p_value.to_numpy(), method="holm")[1]
+    np.testing.assert_allclose(tested.p_holm, holm_ref, rtol=1e-12)
     again = experiments.cells(out, thresholds=[1000, 5000], smooth=5, n_boot=500, seed=3)
     assert list(again.ci95) == list(df.ci95)  # seeded
 
@@ -260,14 +271,29 @@ def test_json_has_exactly_the_issue_keys(folder):
     runs, cells_df, _ = R.tables(out, thresholds=[1000], smooth=5, n_boot=50)
     doc = json.loads(json.dumps(R.to_json(runs, cells_df)))  # strict JSON: no NaN
     assert set(doc) == {"runs", "cells"}
-    assert all(set(r) == {"run_id", "complete", "batches_done", "r_ex_final", "irf", "gamma",
-                          "seed"} for r in doc["runs"])  # fmt: skip
+    assert all(set(r) == {"run_id", "complete", "batches_done", "r_ex_final", "batches_to",
+                          "irf", "gamma", "seed"} for r in doc["runs"])  # fmt: skip
     keys = {"irf", "gamma", "n_runs", "r_ex_final_mean", "r_ex_final_median", "ci95",
-            "batches_to", "p_value", "p_holm", "effect_size"}  # fmt: skip
+            "batches_to", "n_reached", "p_logrank", "p_logrank_holm", "p_value", "p_holm",
+            "effect_size"}  # fmt: skip
     assert all(set(c) == keys for c in doc["cells"])
     zero = [c for c in doc["cells"] if c["gamma"] == 0.0]
     assert zero and all(c["p_value"] is None and c["p_holm"] is None for c in zero)
-    assert all(set(c["batches_to"]) == {"1000"} and len(c["ci95"]) == 2 for c in doc["cells"])
+    assert all(c["p_logrank"] == {"1000": None} for c in zero)
+    per_t = ("batches_to", "n_reached", "p_logrank", "p_logrank_holm")
+    assert all(set(c[k]) == {"1000"} for c in doc["cells"] for k in per_t)
+    assert all(len(c["ci95"]) == 2 for c in doc["cells"])
+    # the JSON's values are the DataFrame's (null for NaN)
+    for c, row in zip(doc["cells"], cells_df.to_dict("records"), strict=True):
+        assert c["n_reached"]["1000"] == row["n_reached"][1000.0]
+        for k in ("p_logrank", "p_logrank_holm"):
+            v = row[k][1000.0]
+            assert c[k]["1000"] == (None if math.isnan(v) else v)
+    # each run: its first batch to each threshold, or null
+    for r, row in zip(doc["runs"], runs.to_dict("records"), strict=True):
+        v = row["batches_to"][1000.0]
+        assert set(r["batches_to"]) == {"1000"}
+        assert r["batches_to"]["1000"] == (None if math.isnan(v) else v)
 
 
 def test_results_cli_table_json_csv_and_errors(folder, tmp_path_factory):
@@ -281,6 +307,7 @@ def test_results_cli_table_json_csv_and_errors(folder, tmp_path_factory):
     assert res.exit_code == 0, res.output
     lines = res.stdout.splitlines()
     assert "batches to 1000" in lines[0] and "p Holm" in lines[0]
+    assert "p log-rank 1000" in lines[0] and "warning" not in res.stderr  # 6 runs a cell
     assert sum(" 6 " in ln for ln in lines[1:7]) == 6 and "36 complete runs of 37" in res.stdout
     doc = json.loads(
         runner.invoke(main, ["results", str(out), "--json", "--threshold", "1000"]).stdout
@@ -295,7 +322,15 @@ def test_results_cli_table_json_csv_and_errors(folder, tmp_path_factory):
     import pandas as pd
 
     table = pd.read_csv(csv)
-    assert {"ci95_lo", "ci95_hi", "batches_to_1000", "p_holm"} <= set(table.columns)
+    assert {
+        "ci95_lo",
+        "ci95_hi",
+        "batches_to_1000",
+        "n_reached_1000",
+        "p_logrank_1000",
+        "p_logrank_holm_1000",
+        "p_holm",
+    } <= set(table.columns)
     np.testing.assert_allclose(table.r_ex_final_mean, ref.r_ex_final_mean)
     for args, msg in [
         (["results", str(out), "--smooth", "0"], "--smooth"),

@@ -4,7 +4,9 @@ statistics (thin layer over :func:`infomotiv.experiments.results` and
 
 ``infomotiv results results/B --threshold 1000`` prints one line per grid cell;
 ``--json`` prints ``{"runs": [...], "cells": [...]}``; ``--csv FILE`` writes the
-cell table (``--runs``: the run table) as CSV, atomically.
+cell table (``--runs``: the run table) as CSV, atomically. Cells with fewer than
+5 runs are named in one warning line on stderr (their CIs and p-values are
+unreliable).
 """
 
 from __future__ import annotations
@@ -74,21 +76,27 @@ def results_command(
     directory, as_json, csv_path, show_runs, thresholds, smooth, final_window, n_boot, boot_seed
 ) -> None:  # fmt: skip
     """Print the table of DIRECTORY's grid cells: runs, final R_ex (mean over the
-    last 10 % of the batches) with its 95 % bootstrap CI, batches to each
-    threshold, and the Mann-Whitney U p-value (raw and Holm-adjusted) and
-    Cliff's delta of each gamma > 0 cell against its gamma = 0 cell."""
+    last 10 % of the batches) with its 95 % bootstrap CI; per threshold the runs
+    that reach it, the median batch to it and the log-rank p-value against
+    gamma = 0 (runs that never reach it censored at their last batch); the
+    Mann-Whitney U p-value (raw and Holm-adjusted) and Cliff's delta of each
+    gamma > 0 cell's final R_ex against its gamma = 0 cell. Cells with fewer
+    than 5 runs are named in a warning on stderr."""
     from .._io import write_text
-    from ..experiments.results import cell_table, table_notes, to_json
+    from ..experiments.results import cell_table, small_cells, table_notes, to_json
 
     runs, cells, _ = load_tables(directory, thresholds, smooth, final_window, n_boot, boot_seed)
+    few = small_cells(cells)
+    if few is not None:
+        click.echo(f"warning: {few}", err=True)
     if csv_path is not None:
-        table = _lists_joined(runs) if show_runs else _flat_cells(cells)
+        table = _flat_runs(runs) if show_runs else _flat_cells(cells)
         write_text(csv_path, table.to_csv(index=False))
     if as_json:
         click.echo(json.dumps(to_json(runs, cells), indent=1, allow_nan=False))
         return
     if show_runs:
-        click.echo(runs.to_string(index=False))
+        click.echo(_flat_runs(runs).to_string(index=False))
     elif len(cells) == 0:
         click.echo(f"{directory}: {len(runs)} runs, none complete yet")
     else:
@@ -103,10 +111,20 @@ def _flat_cells(cells: Any) -> Any:
     df = cells.copy()
     df.insert(df.columns.get_loc("ci95"), "ci95_lo", [c[0] for c in cells.ci95])
     df.insert(df.columns.get_loc("ci95"), "ci95_hi", [c[1] for c in cells.ci95])
+    per_threshold = ["batches_to", "n_reached", "p_logrank", "p_logrank_holm"]
     for t in cells.attrs.get("thresholds", ()):
-        df[f"batches_to_{t:g}"] = [b[t] for b in cells.batches_to]
-        df[f"n_reached_{t:g}"] = [b[t] for b in cells.n_reached]
-    return _lists_joined(df.drop(columns=["ci95", "batches_to", "batches_to_ci95", "n_reached"]))
+        for col in per_threshold:
+            df[f"{col}_{t:g}"] = [b[t] for b in cells[col]]
+    return _lists_joined(df.drop(columns=["ci95", "batches_to_ci95", *per_threshold]))
+
+
+def _flat_runs(runs: Any) -> Any:
+    """The run table with one ``batches_to_<t>`` column per threshold."""
+    df = runs.copy()
+    at = df.columns.get_loc("batches_to")
+    for k, t in enumerate(runs.attrs.get("thresholds", ())):
+        df.insert(at + 1 + k, f"batches_to_{t:g}", [b[t] for b in runs.batches_to])
+    return _lists_joined(df.drop(columns=["batches_to"]))
 
 
 def _lists_joined(df: Any) -> Any:

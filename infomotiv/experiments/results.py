@@ -13,7 +13,9 @@ runs, less those that follow from (irf, gamma) alone (e.g.
 ``combiner_params.gamma``), plus "irf", "gamma" and "seed" always.
 
 Per run: ``r_ex_final`` = mean R_ex over the last ``final_window`` (10 %) of its
-batches. Per cell (the grid values less the seed; complete runs only):
+batches; ``batches_to[t]``: its first batch n at which the trailing moving mean
+of R_ex over the ``smooth`` batches up to n reaches t (None if it has not).
+Per cell (the grid values less the seed; complete runs only):
 
 * ``ci95``: percentile bootstrap of the mean of ``r_ex_final`` over the cell's
   runs (``n_boot`` resamples, seeded; the same seed in every cell, so a cell's
@@ -22,6 +24,14 @@ batches. Per cell (the grid values less the seed; complete runs only):
   trailing moving mean of R_ex over the ``smooth`` batches up to n reaches t,
   a run that never does counting as infinite, so the median is finite (not
   null) only when more than half of the runs reach t;
+* ``n_reached[t]``: the runs of the cell that reach t;
+* ``p_logrank[t]``: two-sided log-rank test (Mantel 1966; ``scipy.stats.logrank``)
+  of the cell's batches to t against those of its gamma = 0 reference cell (as
+  for ``p_value``), a run that never reaches t being right-censored at its last
+  batch: batches-to-threshold is a time to an event, and a run that has not
+  reached it by its end is not "reached at its end"; 1 where no run of either
+  cell reaches t (the statistic is 0 / 0: no evidence of a difference);
+  ``p_logrank_holm[t]``: Holm-adjusted over the tested cells, per threshold;
 * ``p_value``: two-sided Mann-Whitney U test of the cell's ``r_ex_final``
   against the gamma = 0 cell with the same other grid values (a gamma = 0 run
   whose ``config["irf"]`` is a list belongs to the gamma = 0 cell of every IRF
@@ -53,17 +63,21 @@ from . import store
 __all__ = [
     "Record", "load_records", "sweep_axes", "results", "cells", "tables", "to_json",
     "cell_table", "table_notes", "holm", "cliffs_delta", "bootstrap_ci", "first_reach",
-    "median_inf", "task_thresholds", "final_mean", "DamagedRecordWarning",
+    "median_inf", "task_thresholds", "final_mean", "logrank_p", "small_cells",
+    "DamagedRecordWarning", "MIN_RUNS",
 ]  # fmt: skip
 
 #: the grid axes every folder has
 BASE_AXES = ("irf", "gamma", "seed")
 #: JSON keys of a run object and a cell object, besides the grid values
-RUN_KEYS = ("run_id", "complete", "batches_done", "r_ex_final")
+RUN_KEYS = ("run_id", "complete", "batches_done", "r_ex_final", "batches_to")
 CELL_KEYS = ("n_runs", "r_ex_final_mean", "r_ex_final_median", "ci95", "batches_to",
-             "p_value", "p_holm", "effect_size")  # fmt: skip
+             "n_reached", "p_logrank", "p_logrank_holm", "p_value", "p_holm",
+             "effect_size")  # fmt: skip
 #: extra cell columns of the DataFrame (not in the JSON)
-_CELL_EXTRAS = ("batches_to_ci95", "n_reached", "n_reference")
+_CELL_EXTRAS = ("batches_to_ci95", "n_reference")
+#: a cell with fewer complete runs than this gets a warning (:func:`small_cells`)
+MIN_RUNS = 5
 
 
 class DamagedRecordWarning(UserWarning):
@@ -233,7 +247,28 @@ def _grid_value(flat: dict[str, Any], axis: str) -> Any:
     return hits[0] if len(hits) == 1 else None
 
 
-def _runs_frame(records: Sequence[Record], axes: Sequence[str], final_window: float) -> Any:
+def _thresholds(records: Sequence[Record], thresholds: Iterable[float] | None) -> list[float]:
+    """The thresholds sorted and checked; None: those of the complete runs' tasks."""
+    if thresholds is None:
+        done = [r for r in records if r.complete]
+        thresholds = sorted({t for r in done for t in task_thresholds(str(r.config.get("task")))})
+    thresholds = [float(t) for t in thresholds]
+    if any(not math.isfinite(t) for t in thresholds):
+        raise ValueError(f"thresholds must be finite numbers, got {thresholds}")
+    return sorted(set(thresholds))
+
+
+def _check_smooth(smooth: int) -> int:
+    s = int(smooth)
+    if s < 1:
+        raise ValueError(f"smooth (the moving-mean window) must be >= 1, got {smooth}")
+    return s
+
+
+def _runs_frame(
+    records: Sequence[Record], axes: Sequence[str], final_window: float,
+    thresholds: Sequence[float] = (), smooth: int = 50,
+) -> Any:  # fmt: skip
     import pandas as pd
 
     rows = []
@@ -242,19 +277,34 @@ def _runs_frame(records: Sequence[Record], axes: Sequence[str], final_window: fl
         row: dict[str, Any] = {"run_id": rec.run_id}
         row.update({a: _grid_value(flat, a) for a in axes})
         row.update(complete=rec.complete, batches_done=rec.batches_done,
-                   r_ex_final=_final(rec.r_ex, final_window), wall_time=rec.wall_time)  # fmt: skip
+                   r_ex_final=_final(rec.r_ex, final_window),
+                   batches_to={t: _not_reached_nan(first_reach(rec.r_ex, t, smooth))
+                               for t in thresholds},
+                   wall_time=rec.wall_time)  # fmt: skip
         rows.append(row)
-    columns = ["run_id", *axes, "complete", "batches_done", "r_ex_final", "wall_time"]
-    return pd.DataFrame(rows, columns=columns)
+    columns = ["run_id", *axes, "complete", "batches_done", "r_ex_final", "batches_to",
+               "wall_time"]  # fmt: skip
+    df = pd.DataFrame(rows, columns=columns)
+    df.attrs["thresholds"] = tuple(thresholds)
+    df.attrs["smooth"] = smooth
+    return df
 
 
-def results(directory: str | Path, final_window: float = 0.1) -> Any:
+def results(
+    directory: str | Path, final_window: float = 0.1, thresholds: Iterable[float] | None = None,
+    smooth: int = 50,
+) -> Any:  # fmt: skip
     """One row per run: run_id, its grid values, complete, batches_done,
-    r_ex_final (mean R_ex over the last ``final_window`` of its batches) and
-    wall_time, as a pandas DataFrame (incomplete runs included)."""
+    r_ex_final (mean R_ex over the last ``final_window`` of its batches),
+    batches_to (threshold -> the first batch at which the trailing ``smooth``-batch
+    moving mean of R_ex reaches it, NaN where it has not; thresholds default
+    the tasks', as for :func:`cells`) and wall_time, as a pandas DataFrame
+    (incomplete runs included)."""
     fw = _check_window(final_window)
+    smooth = _check_smooth(smooth)
     records = load_records(directory)
-    return _runs_frame(records, sweep_axes(directory, records), fw)
+    axes = sweep_axes(directory, records)
+    return _runs_frame(records, axes, fw, _thresholds(records, thresholds), smooth)
 
 
 # -- statistics -------------------------------------------------------------------
@@ -352,6 +402,48 @@ def _not_reached_nan(x: float) -> float:
     return float(x) if math.isfinite(x) else math.nan
 
 
+def logrank_p(
+    x: Sequence[float], x_last: Sequence[float], y: Sequence[float], y_last: Sequence[float]
+) -> float:
+    r"""Two-sided log-rank p-value of two samples of times to an event, right-censored.
+
+    ``x[i]`` is the batch at which run i reached the threshold (inf: never),
+    ``x_last[i]`` its last batch, where a run that never reaches it is censored;
+    likewise ``y``. With, at each distinct event time t, :math:`n_t` runs at
+    risk (no event and not censored before t), :math:`n_{x,t}` of them in x,
+    :math:`d_t` events, :math:`d_{x,t}` of them in x,
+
+    .. math:: Z = \frac{\sum_t (d_{x,t} - d_t n_{x,t} / n_t)}
+                {\sqrt{\sum_t d_t \frac{n_{x,t}}{n_t} (1 - \frac{n_{x,t}}{n_t})
+                 \frac{n_t - d_t}{n_t - 1}}},
+       \quad p = 2 \Phi(-|Z|)
+
+    (Mantel 1966; ``scipy.stats.logrank`` with ``scipy.stats.CensoredData``).
+    Where the variance is 0 (no run of either sample reaches the threshold, or
+    every event falls where one sample alone is at risk or all at risk have it)
+    the numerator is 0 too and p = 1: no evidence of a difference.
+    """
+    from scipy.stats import CensoredData, logrank
+
+    def censored(times: Sequence[float], last: Sequence[float], name: str) -> Any:
+        t = np.asarray(times, dtype=np.float64)
+        end = np.asarray(last, dtype=np.float64)
+        if t.ndim != 1 or t.shape != end.shape or t.size == 0:
+            raise ValueError(f"{name} and {name}_last must be non-empty 1-d arrays of one length, "
+                             f"got shapes {t.shape} and {end.shape}")  # fmt: skip
+        if np.isnan(t).any() or not np.isfinite(end).all():
+            raise ValueError(f"{name}: times must not be NaN (inf: never reached), last finite")
+        hit = np.isfinite(t)
+        if (t[hit] > end[hit]).any():
+            raise ValueError(f"{name}: a run reaches the threshold after its last batch")
+        return CensoredData(uncensored=t[hit], right=end[~hit])
+
+    cx, cy = censored(x, x_last, "x"), censored(y, y_last, "y")
+    with np.errstate(invalid="ignore", divide="ignore"):
+        p = float(logrank(cx, cy, alternative="two-sided").pvalue)
+    return 1.0 if math.isnan(p) else p
+
+
 def _mwu(x: np.ndarray, y: np.ndarray) -> float:
     from scipy.stats import mannwhitneyu
 
@@ -368,20 +460,12 @@ def _cells_frame(
 ) -> Any:  # fmt: skip
     import pandas as pd
 
-    smooth = int(smooth)
-    if smooth < 1:
-        raise ValueError(f"smooth (the moving-mean window) must be >= 1, got {smooth}")
+    smooth = _check_smooth(smooth)
     n_boot = int(n_boot)
     if n_boot < 1:
         raise ValueError(f"n_boot must be >= 1, got {n_boot}")
     done = [r for r in records if r.complete]
-    if thresholds is None:
-        found = sorted({t for r in done for t in task_thresholds(str(r.config.get("task")))})
-        thresholds = found
-    thresholds = [float(t) for t in thresholds]
-    if any(not math.isfinite(t) for t in thresholds):
-        raise ValueError(f"thresholds must be finite numbers, got {thresholds}")
-    thresholds = sorted(set(thresholds))
+    thresholds = _thresholds(records, thresholds)
     cell_axes = [a for a in axes if a != "seed"]
     irf_at = cell_axes.index("irf") if "irf" in cell_axes else None
 
@@ -417,6 +501,10 @@ def _cells_frame(
 
     groups = sorted(members.items(), key=sort_key)
     finals = {k: np.array([_final(r.r_ex, final_window) for r in rs]) for k, rs in groups}
+    # batches to each threshold (inf: never) and the last batch (where such a run is censored)
+    reaches = {k: {t: np.array([first_reach(r.r_ex, t, smooth) for r in rs]) for t in thresholds}
+               for k, rs in groups}  # fmt: skip
+    lasts = {k: np.array([float(len(r.r_ex)) for r in rs]) for k, rs in groups}
     gamma_at = cell_axes.index("gamma") if "gamma" in cell_axes else None
 
     def reference(key: tuple) -> tuple | None:
@@ -435,7 +523,7 @@ def _cells_frame(
     rows = []
     for key, rs in groups:
         x = finals[key]
-        reach = {t: np.array([first_reach(r.r_ex, t, smooth) for r in rs]) for t in thresholds}
+        reach = reaches[key]
         row = dict(zip(cell_axes, [list(v) if isinstance(v, tuple) else v for v in key],
                        strict=True))  # fmt: skip
         row.update(
@@ -451,18 +539,30 @@ def _cells_frame(
         ref = reference(key) if gamma is not None and gamma != 0 else None
         if ref is not None:
             row.update(p_value=_mwu(x, finals[ref]), effect_size=cliffs_delta(x, finals[ref]),
-                       n_reference=len(finals[ref]))  # fmt: skip
+                       n_reference=len(finals[ref]),
+                       p_logrank={t: logrank_p(reach[t], lasts[key], reaches[ref][t], lasts[ref])
+                                  for t in thresholds})  # fmt: skip
         else:
-            row.update(p_value=math.nan, effect_size=math.nan, n_reference=0)
+            row.update(p_value=math.nan, effect_size=math.nan, n_reference=0,
+                       p_logrank={t: math.nan for t in thresholds})  # fmt: skip
         rows.append(row)
     columns = [*cell_axes, "n_runs", "r_ex_final_mean", "r_ex_final_median", "ci95",
-               "batches_to", "batches_to_ci95", "n_reached", "p_value", "p_holm",
-               "effect_size", "n_reference"]  # fmt: skip
+               "batches_to", "batches_to_ci95", "n_reached", "p_logrank", "p_logrank_holm",
+               "p_value", "p_holm", "effect_size", "n_reference"]  # fmt: skip
     df = pd.DataFrame(rows, columns=columns)
     df["p_holm"] = math.nan
     tested = df["p_value"].notna().to_numpy()
     if tested.any():
         df.loc[tested, "p_holm"] = holm(df.loc[tested, "p_value"].to_numpy(dtype=float))
+    # Holm over the tested cells, per threshold (a family per threshold, as per p_value)
+    adj_lr = [dict.fromkeys(thresholds, math.nan) for _ in range(len(df))]
+    at = np.flatnonzero(tested)
+    for t in thresholds:
+        if at.size:
+            adjusted = holm([df["p_logrank"].iloc[i][t] for i in at])
+            for i, a in zip(at, adjusted, strict=True):
+                adj_lr[i][t] = float(a)
+    df["p_logrank_holm"] = adj_lr
     df.attrs["thresholds"] = tuple(thresholds)
     df.attrs["smooth"] = smooth
     df.attrs["final_window"] = final_window
@@ -475,11 +575,13 @@ def tables(
 ) -> tuple[Any, Any, list[Record]]:  # fmt: skip
     """(:func:`results`, :func:`cells`, the records) from one reading of the folder."""
     fw = _check_window(final_window)
+    smooth = _check_smooth(smooth)
     records = load_records(directory)
     axes = sweep_axes(directory, records)
+    ts = _thresholds(records, thresholds)
     return (
-        _runs_frame(records, axes, fw),
-        _cells_frame(records, axes, fw, thresholds, smooth, n_boot, seed),
+        _runs_frame(records, axes, fw, ts, smooth),
+        _cells_frame(records, axes, fw, ts, smooth, n_boot, seed),
         records,
     )
 
@@ -504,10 +606,12 @@ def cells(
     pandas.DataFrame with the grid values, n_runs, r_ex_final_mean,
     r_ex_final_median, ci95 ([lo, hi] of the mean), batches_to (threshold ->
     median first batch, NaN where not reached by more than half the runs),
+    n_reached (threshold -> runs that reach it), p_logrank and p_logrank_holm
+    (threshold -> log-rank p-value against gamma = 0, raw and Holm-adjusted),
     p_value, p_holm, effect_size (see the module docstring), and the extras
     batches_to_ci95 (bootstrap interval of that median; inf where the
-    resampled median is not reached), n_reached (threshold -> runs that reach
-    it) and n_reference (runs of the gamma = 0 cell compared against).
+    resampled median is not reached) and n_reference (runs of the gamma = 0
+    cell compared against).
     """
     return tables(directory, final_window, thresholds, smooth, n_boot, seed)[1]
 
@@ -528,9 +632,10 @@ def _clean(value: Any) -> Any:
 
 
 def to_json(runs: Any, cells_df: Any) -> dict[str, list[dict[str, Any]]]:
-    """``{"runs": [...], "cells": [...]}``: each run with run_id, complete,
-    batches_done, r_ex_final and its grid values; each cell with its grid
-    values and :data:`CELL_KEYS`. NaN and inf become None (JSON null)."""
+    """``{"runs": [...], "cells": [...]}``: each run with its grid values and
+    :data:`RUN_KEYS`; each cell with its grid values and :data:`CELL_KEYS`.
+    Per-threshold values are objects keyed by the threshold as text
+    (``"1000"``); NaN and inf become None (JSON null)."""
     run_axes = [c for c in runs.columns if c not in (*RUN_KEYS, "wall_time")]
     cell_axes = [c for c in cells_df.columns if c not in (*CELL_KEYS, *_CELL_EXTRAS)]
     out_runs = [_clean({k: row[k] for k in (*RUN_KEYS[:1], *run_axes, *RUN_KEYS[1:])})
@@ -552,14 +657,14 @@ def _fmt_p(p: float) -> str:
 
 def cell_table(cells_df: Any, markdown: bool = False) -> str:
     """The cell table as aligned text (or a markdown table): grid values, runs,
-    final R_ex (mean [95 % CI], median), per threshold how many runs reach it
-    and the median batch, p (Mann-Whitney U vs gamma = 0), Holm's p and
-    Cliff's delta."""
+    final R_ex (mean [95 % CI], median), per threshold how many runs reach it,
+    the median batch and the log-rank p vs gamma = 0, then p (Mann-Whitney U of
+    final R_ex vs gamma = 0), Holm's p and Cliff's delta."""
     thresholds = cells_df.attrs.get("thresholds", ())
     cell_axes = [c for c in cells_df.columns if c not in (*CELL_KEYS, *_CELL_EXTRAS)]
     head = [*cell_axes, "runs", "R_ex final mean [95% CI]", "median"]
     for t in thresholds:
-        head += [f"reached {t:g}", f"batches to {t:g}"]
+        head += [f"reached {t:g}", f"batches to {t:g}", f"p log-rank {t:g}"]
     head += ["p vs gamma=0", "p Holm", "Cliff's delta"]
     rows = []
     for r in cells_df.to_dict("records"):
@@ -575,7 +680,11 @@ def cell_table(cells_df: Any, markdown: bool = False) -> str:
                  f"{_fmt(r['r_ex_final_mean'])} [{_fmt(lo)}, {_fmt(hi)}]",
                  _fmt(r["r_ex_final_median"])]  # fmt: skip
         for t in thresholds:
-            line += [f"{r['n_reached'][t]}/{r['n_runs']}", _fmt(r["batches_to"][t])]
+            line += [
+                f"{r['n_reached'][t]}/{r['n_runs']}",
+                _fmt(r["batches_to"][t]),
+                _fmt_p(r["p_logrank"][t]),
+            ]
         line += [_fmt_p(r["p_value"]), _fmt_p(r["p_holm"]), _fmt(r["effect_size"], 2)]
         rows.append(line)
     if markdown:
@@ -601,7 +710,9 @@ def table_notes(cells_df: Any, runs: Any | None = None) -> str:
         f"R_ex final: mean R_ex over the last {100 * fw:g} % of a run's batches; CI: percentile "
         "bootstrap of the mean over runs. reached t: runs whose "
         f"{smooth}-batch moving mean of R_ex reaches t; batches to t: the median first batch "
-        "('-': not reached by more than half of the runs)."
+        "('-': not reached by more than half of the runs); p log-rank t: two-sided log-rank "
+        "test of the batches to t against the gamma = 0 cell, a run that never reaches t "
+        "censored at its last batch."
     )
     if m:
         lines.append(
@@ -612,3 +723,28 @@ def table_notes(cells_df: Any, runs: Any | None = None) -> str:
     else:
         lines.append("p, p Holm, Cliff's delta: no gamma = 0 cell to compare with (yet).")
     return "\n".join(lines)
+
+
+def small_cells(cells_df: Any, min_runs: int = MIN_RUNS) -> str | None:
+    """One line naming the cells with fewer than ``min_runs`` runs (None if there are none):
+    their bootstrap intervals and p-values rest on too few runs to be read."""
+    if len(cells_df) == 0:
+        return None
+    cell_axes = [c for c in cells_df.columns if c not in (*CELL_KEYS, *_CELL_EXTRAS)]
+    few = []
+    for r in cells_df.to_dict("records"):
+        if r["n_runs"] < min_runs:
+            vals = []
+            for a in cell_axes:
+                v = r[a]
+                if a == "gamma" and isinstance(v, (int, float)):
+                    v = f"{100 * v:g} %"
+                elif isinstance(v, list):
+                    v = ",".join(map(str, v))
+                vals.append(f"{a}={v}")
+            few.append(f"{' '.join(vals)} ({r['n_runs']})")
+    if not few:
+        return None
+    shown = "; ".join(few[:6]) + (f"; and {len(few) - 6} more" if len(few) > 6 else "")
+    return (f"{len(few)} of {len(cells_df)} cells have fewer than {min_runs} runs, so their "
+            f"CIs and p-values are unreliable: {shown}")  # fmt: skip
