@@ -343,6 +343,17 @@ def test_mean_permutation_p_against_exact_enumeration(paper_statements):
     assert paper_statements._mean_perm(a, b, seed=0) == pytest.approx(exact_mean_perm_p(a, b))
 
 
+def test_paper_statements_mann_whitney_against_the_same_references(paper_statements):
+    """benchmarks/paper_statements.py has its own copy of the all-tied branch."""
+    mwu = paper_statements.mwu
+    tied = np.full(4, 2.0), np.full(5, 2.0)
+    assert mwu(*tied) == exact_mwu_p(*tied) == 1.0
+    x, y = np.array([0.3, 1.2, -0.5]), np.array([2.0, 1.9, 0.1, 3.3])
+    assert mwu(x, y) == pytest.approx(exact_mwu_p(x, y), rel=1e-12)
+    x, y = np.array([1.0, 2.0, 2.0, 3.0, 5.0]), np.array([2.0, 3.0, 3.0, 4.0, 4.0, 6.0])
+    assert mwu(x, y) == pytest.approx(asymptotic_mwu_p(x, y), rel=1e-12)
+
+
 # -- issue 23: cells with too few runs -------------------------------------------
 
 
