@@ -7,8 +7,6 @@ import importlib
 import itertools
 import json
 import math
-import sys
-from pathlib import Path
 from unittest import mock
 
 import numpy as np
@@ -306,16 +304,14 @@ def test_cells_batches_to_is_null_where_half_never_reach(tmp_path):
     assert math.isnan(row.batches_to[1000.0]) and row.n_reached[1000.0] == 2
 
 
-# -- the permutation test of means (benchmarks/paper_statements.py) ---------------
+# -- the permutation test of means (experiments.statements, the paper report) -----
 
 
 @pytest.fixture(scope="module")
 def paper_statements():
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-    try:
-        yield importlib.import_module("paper_statements")
-    finally:
-        sys.path.pop(0)
+    from infomotiv.experiments import statements
+
+    return statements
 
 
 def exact_mean_perm_p(x, y):
@@ -337,14 +333,16 @@ def test_mean_permutation_p_against_exact_enumeration(paper_statements):
     assert 0.01 < exact < 0.5  # a p-value where sampling error shows
     se = math.sqrt(exact * (1 - exact) / 9999)
     for seed in range(3):
-        assert abs(paper_statements._mean_perm(x, y, seed=seed) - exact) < 5 * se + 2e-4
+        assert abs(paper_statements.mean_permutation_p(x, y, seed=seed) - exact) < 5 * se + 2e-4
     # small samples: scipy enumerates, so it is exact (3 + 3: C(6, 3) = 20 splits)
     a, b = np.array([1.0, 2.0, 4.0]), np.array([3.0, 6.0, 8.0])
-    assert paper_statements._mean_perm(a, b, seed=0) == pytest.approx(exact_mean_perm_p(a, b))
+    assert paper_statements.mean_permutation_p(a, b, seed=0) == pytest.approx(
+        exact_mean_perm_p(a, b)
+    )
 
 
 def test_paper_statements_mann_whitney_against_the_same_references(paper_statements):
-    """benchmarks/paper_statements.py has its own copy of the all-tied branch."""
+    """experiments.statements has its own copy of the all-tied branch."""
     mwu = paper_statements.mwu
     tied = np.full(4, 2.0), np.full(5, 2.0)
     assert mwu(*tied) == exact_mwu_p(*tied) == 1.0
