@@ -23,6 +23,7 @@ def builtins(registry):
 CONFORMANCE_PARAMS = {
     "binned": [{"bins": 8}, {"bins": 5, "range": (-3.0, 3.0)}, {"bins": [4], "base": "e"}],
     "ksg": [{}, {"k": 3, "algorithm": 2, "base": "e"}, {"n_jobs": 2}],
+    "gaussian": [{}, {"base": "e"}],
     "pairwise": [{"pairs": "all", "bins": 6}, {"estimator": "ksg", "pairs": 1, "k": 3}],
 }
 # Short episodes: the suite runs about a dozen per task.

@@ -43,10 +43,11 @@ def _invoke(*args):
 
 
 def test_the_example_registers_one_plugin_of_each_kind(example):
-    assert "gaussian" in estimators.available()
+    assert "example-gaussian" in estimators.available()
     assert "one-plus-one-es" in learners.available()
     assert "pendulum-swingup" in tasks.available()
-    for reg, name in ((estimators.registry, "gaussian"), (learners.registry, "one-plus-one-es"),
+    for reg, name in ((estimators.registry, "example-gaussian"),
+                      (learners.registry, "one-plus-one-es"),
                       (tasks.registry, "pendulum-swingup")):  # fmt: skip
         spec = reg.spec(name)
         assert spec.distribution == EXAMPLE and spec.version == metadata.version(EXAMPLE)
@@ -61,10 +62,10 @@ def test_estimate_with_the_plugin_estimator(example, tmp_path):
         s[t] = a * s[t - 1] + rng.standard_normal()
     path = tmp_path / "traces.npy"
     np.save(path, s)
-    code, out = _invoke("estimate", str(path), "--method", "gaussian", "--json")
+    code, out = _invoke("estimate", str(path), "--method", "example-gaussian", "--json")
     assert code == 0, out
     got = json.loads(out)
-    assert got["method"] == "gaussian" and got["unit"] == "bits"
+    assert got["method"] == "example-gaussian" and got["unit"] == "bits"
     # exactly the Gaussian MI of the sample correlation, and near the population value
     r = np.corrcoef(s[:-1], s[1:])[0, 1]
     assert got["predictive_information"] == pytest.approx(-0.5 * math.log2(1 - r * r), rel=1e-9)
@@ -160,7 +161,7 @@ def test_plugins_table(broken_plugin):
 def test_plugins_lists_the_example(example):
     code, out = _invoke("plugins", "--json")
     rows = {(r["kind"], r["name"]): r for r in json.loads(out)}
-    for key in (("estimator", "gaussian"), ("learner", "one-plus-one-es"),
+    for key in (("estimator", "example-gaussian"), ("learner", "one-plus-one-es"),
                 ("task", "pendulum-swingup")):  # fmt: skip
         assert rows[key]["distribution"] == EXAMPLE and rows[key]["status"] == "ok"
 

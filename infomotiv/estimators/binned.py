@@ -493,6 +493,36 @@ class BinnedEstimator(Estimator):
                 out[r] = self._cmi_codes(a, Ka, b[perm], Kb, C[0], C[1], la, lb, C[2])
         return out
 
+    # -- trials, AIS, conditional TE, sets of variables: bin once, embed codes ---
+    def _series_trials(self, trials, name, stream):
+        """Per-column bin indices of every trial (edges from all trials together), as
+        floats, and each column's bin count."""
+        S = trials[0] if len(trials) == 1 else np.concatenate(trials)
+        C, bins, _, _ = self._series_codes(S, name)
+        if int(bins.max()) > _EXACT_INT:
+            raise ValueError(
+                f"bins above 2**53 = {_EXACT_INT} are supported for the classic measures only"
+            )
+        Cf = C.astype(np.float64)
+        split = np.cumsum([t.shape[0] for t in trials])[:-1]
+        return np.split(Cf, split), [int(b) for b in bins]
+
+    def _embedded(self, metas):
+        """A binned estimator whose bins are the codes themselves: bin c of a column
+        with b bins is [c - 1/2, c + 1/2), so the embedded codes keep their symbols."""
+        bins = tuple(b for m in metas for b in m)
+        cache = self.__dict__.setdefault("_code_estimators", {})
+        est = cache.get(bins)
+        if est is None:
+            est = cache[bins] = BinnedEstimator(
+                bins=list(bins),
+                range=[(-0.5, b - 0.5) for b in bins],
+                base=self.base,
+                normalise=self.normalise,
+                correction=self.correction,
+            )
+        return est
+
     # -- normalisation ------------------------------------------------------
     def _alphabet(self, log_alphabet: float) -> float:
         """|X| as a float, for James–Stein's uniform target."""

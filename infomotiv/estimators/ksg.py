@@ -351,6 +351,22 @@ class KSGEstimator(Estimator):
     def _local_transfer_entropy(self, src, tgt, k, l, lag) -> np.ndarray:
         return K.cmi_local(*self._cmi_parts(*self._te_xyz(src, tgt, k, l, lag), _TE_ROWS))
 
+    # -- trials, AIS, conditional TE, sets of variables (the base class embeds) ----
+    def _series_trials(self, trials, name, stream):
+        """Each series jittered once (over all its trials), before the embedding."""
+        if self._noise == 0.0:
+            return trials, [None] * trials[0].shape[1]
+        S = self._jitter(trials[0] if len(trials) == 1 else np.concatenate(trials), stream)
+        return np.split(S, np.cumsum([t.shape[0] for t in trials])[:-1]), [None] * S.shape[1]
+
+    def _embedded(self, metas):
+        if self._noise == 0.0:
+            return self
+        clone = self.__dict__.get("_noise_free")
+        if clone is None:
+            clone = self.__dict__["_noise_free"] = type(self)(**{**self.get_params(), "noise": 0.0})
+        return clone
+
     # -- significance: jitter once, so every surrogate shares the estimate's noise
     def _prepare_test(self, measure: str, data: tuple, kw: dict) -> tuple:
         A, B, C, n = self._unstandardised_test(measure, data, kw)

@@ -139,7 +139,15 @@ def check_bad_input(make: Factory) -> None:
     _raises(ValueError, lambda: est.entropy(inf), "entropy with inf")
     _raises(ValueError, lambda: est.mutual_information(good, nan), "MI with NaN in y")
     _raises(ValueError, lambda: est.predictive_information(nan), "PI with NaN")
-    _raises(ValueError, lambda: est.entropy(np.zeros((4, 2, 2))), "3-D input")
+    _raises(ValueError, lambda: est.entropy(np.zeros((4, 2, 2, 2))), "4-D input")
+    _raises(
+        ValueError,
+        lambda: est.entropy(
+            [good[:50], good[:40, :1]] if d > 1 else [good[:50], np.zeros((40, 2))]
+        ),
+        "trials with different columns",
+    )  # noqa: E501
+    _raises(ValueError, lambda: est.mutual_information([good[:50]], [good[:40]]), "trial lengths")
     _raises(ValueError, lambda: est.entropy(np.zeros(1)), "one sample")
     _raises(ValueError, lambda: est.entropy(np.zeros((10, 0))), "no columns")
     _raises(ValueError, lambda: est.mutual_information(good, good[:-1]), "length mismatch")
@@ -166,6 +174,27 @@ def check_integer_input(make: Factory) -> None:
     assert math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-12), (a, b)
 
 
+def check_trials_pool(make: Factory) -> None:
+    """Trials (a list of arrays) pool their samples; lagged pairs stay inside a trial."""
+    est = make()
+    d = _d(est)
+    x, y = _data(seed=8, d=d), _data(seed=9, d=d)
+    y = x + y
+    a = est.mutual_information([x[:150], x[150:]], [y[:150], y[150:]])
+    b = est.mutual_information(x, y)
+    assert math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12), f"pooled MI {a} != MI {b}"
+    s = _series(d=d)
+    one = est.predictive_information([s])
+    assert math.isclose(one, est.predictive_information(s), rel_tol=1e-9, abs_tol=1e-12)
+    local = est.local_entropy([x[:150], x[150:]]) if _has_local(est) else None
+    if local is not None:
+        assert [len(v) for v in local] == [150, len(x) - 150]
+
+
+def _has_local(est: Estimator) -> bool:
+    return type(est)._local_entropy is not Estimator._local_entropy
+
+
 ESTIMATOR_CHECKS: tuple[Callable[[Factory], None], ...] = (
     check_is_estimator,
     check_returns_finite_floats,
@@ -177,6 +206,7 @@ ESTIMATOR_CHECKS: tuple[Callable[[Factory], None], ...] = (
     check_one_d_equals_column,
     check_bad_input,
     check_integer_input,
+    check_trials_pool,
 )
 
 

@@ -21,10 +21,10 @@ def test_check_estimator_runs_the_whole_suite():
 
 
 def test_registered_through_its_entry_point():
-    assert "gaussian" in estimators.available()
-    spec = estimators.registry.spec("gaussian")
+    assert "example-gaussian" in estimators.available()
+    spec = estimators.registry.spec("example-gaussian")
     assert spec.distribution == "infomotiv-example-plugin"
-    assert isinstance(estimators.get("gaussian", base="e"), GaussianEstimator)
+    assert isinstance(estimators.get("example-gaussian", base="e"), GaussianEstimator)
 
 
 def _correlated(rho, n=200_000, seed=0):

@@ -2,7 +2,7 @@
 
 It registers, through entry points in its ``pyproject.toml``:
 
-* the estimator ``gaussian`` (:class:`~.gaussian.GaussianEstimator`), closed-form
+* the estimator ``example-gaussian`` (:class:`~.gaussian.GaussianEstimator`), closed-form
   entropy and mutual information of a Gaussian fit;
 * the learner ``one-plus-one-es`` (:class:`~.es.OnePlusOneES`), a (1+1)
   evolution strategy with the 1/5 success rule;

@@ -60,7 +60,7 @@ class GaussianEstimator(Estimator):
         Logarithm base of the results (bits, nats, ...).
     """
 
-    name = "gaussian"
+    name = "example-gaussian"
     discrete = False  # differential entropy: may be negative
 
     def __init__(self, base: float | str = 2) -> None:
