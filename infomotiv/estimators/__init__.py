@@ -12,11 +12,15 @@ group ``infomotiv.estimators``; :func:`register` adds one at run time.
 from __future__ import annotations
 
 from ..registry import PluginLoadError, Registry, UnknownNameError
-from .base import Estimator, UndersamplingWarning
+from .base import Estimator, UndersamplingWarning, is_trials
+from .selection import EmbeddingChoice, embedding
 
 __all__ = [
     "Estimator",
     "UndersamplingWarning",
+    "embedding",
+    "EmbeddingChoice",
+    "is_trials",
     "get",
     "register",
     "available",
