@@ -9,8 +9,6 @@ exact plug-in values of XOR and copy triplets; the issue's exact trial test.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -308,3 +306,40 @@ def test_ragwitz_finds_the_order_of_a_noisy_ar2_and_max_ais_agrees():
     )
     with pytest.raises(ValueError, match="criterion"):
         estimators.embedding(x, criterion="cao")
+
+
+# -- CLI --------------------------------------------------------------------------
+def test_cli_trials_conditional_te_and_ais(tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from infomotiv.cli import main
+
+    x, y = _ar_pair(900, 11)
+    z = np.random.default_rng(12).normal(size=900)
+    eps = {f"ep{i}": np.c_[x, y, z][a:b] for i, (a, b) in enumerate([(0, 300), (300, 900)])}
+    path = tmp_path / "episodes.npz"
+    np.savez(path, **eps)
+    args = ["estimate", str(path), "--trials", "--method", "gaussian", "--json",
+            "--measure", "te", "--x-cols", "0", "--y-cols", "1", "--z-cols", "2",
+            "--measure", "ais", "--history", "2", "--local", str(tmp_path / "loc.npz")]  # fmt: skip
+    res = CliRunner().invoke(main, args)
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.output)
+    est = estimators.get("gaussian")
+    xs = [e[:, 0] for e in eps.values()]
+    ys = [e[:, 1] for e in eps.values()]
+    zs = [e[:, 2:] for e in eps.values()]
+    assert out["n_trials"] == 2 and out["n_samples"] == 900
+    assert out["transfer_entropy"] == pytest.approx(
+        est.transfer_entropy(xs, ys, k=2, condition=zs), rel=1e-12
+    )
+    assert out["active_information_storage"] == pytest.approx(
+        est.active_information_storage([e for e in eps.values()], k=2), rel=1e-12
+    )
+    loc = np.load(tmp_path / "loc.npz")
+    assert loc["transfer_entropy_trial1"].shape == (598,)
+    # without --trials an .npz of several arrays needs --key, as before
+    res = CliRunner().invoke(main, ["estimate", str(path), "--measure", "ais"])
+    assert res.exit_code == 1 and "--key" in res.output

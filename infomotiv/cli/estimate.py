@@ -21,7 +21,7 @@ import numpy as np
 from .._io import save_npy, save_npz, write_text
 from ._options import parse_param
 
-__all__ = ["estimate_command", "load_trace", "EXAMPLE_TRACE"]
+__all__ = ["estimate_command", "load_trace", "load_trials", "EXAMPLE_TRACE"]
 
 #: The bundled example: a pole-angle trace of a swinging, driven pendulum.
 EXAMPLE_TRACE = "example_pole_angle.npy"
@@ -32,6 +32,7 @@ _MEASURES = {
     "mi": "mutual_information",
     "cmi": "conditional_mutual_information",
     "te": "transfer_entropy",
+    "ais": "active_information_storage",
 }
 
 
@@ -96,6 +97,25 @@ def load_trace(path: str | Path, key: str | None = None) -> np.ndarray:
     return data
 
 
+def load_trials(path: str | Path, key: str | None = None) -> list[np.ndarray]:
+    """Trials of a file: every array of an ``.npz`` (in the archive's order), or
+    the first axis of a 3-D array (or of the ``key`` array); a 1-D or 2-D array
+    is one trial."""
+    path = Path(path)
+    if path.suffix.lower() == ".npz" and key is None and path.exists():
+        try:
+            with np.load(path, allow_pickle=False) as archive:
+                keys = list(archive.keys())
+        except Exception:  # unreadable: let load_trace word the error
+            keys = []
+        if len(keys) > 1:
+            return [load_trace(path, k) for k in keys]
+    data = load_trace(path, key)
+    if data.ndim == 3:
+        return [data[i] for i in range(data.shape[0])]
+    return [data]
+
+
 def _check_npy_magic(path: Path) -> None:
     """A clear message for a file named .npy that is not one (text, a pickle)."""
     with open(path, "rb") as f:
@@ -140,7 +160,8 @@ def _load_text(path: Path, delimiter: str | None) -> np.ndarray:
 
 
 def _columns(arr: np.ndarray, measure: str, x_cols, y_cols, z_cols):
-    """The column blocks named by --x-cols/--y-cols(/--z-cols) for mi, cmi, te."""
+    """The column blocks named by --x-cols/--y-cols(/--z-cols) for mi, cmi, te
+    (for te, --z-cols is the optional condition)."""
     xc, yc = _parse_cols(x_cols, "--x-cols"), _parse_cols(y_cols, "--y-cols")
     zc = _parse_cols(z_cols, "--z-cols")
     if xc is None or yc is None:
@@ -175,16 +196,27 @@ def _check_local_path(path: Path) -> None:
         raise ValueError(f"--local {path} is a directory")
 
 
-def _write_local(path: Path, local: dict[str, np.ndarray]) -> None:
+def _write_local(path: Path, local: dict[str, Any]) -> None:
+    """Local values: .npz one array per measure (``MEASURE_trialI`` per trial for
+    trials), .npy/.txt/.csv the chosen measure (trials concatenated in order)."""
     suffix = path.suffix.lower()
     if suffix == ".npz":
-        save_npz(path, **local)
+        flat: dict[str, np.ndarray] = {}
+        for m, v in local.items():
+            if isinstance(v, list):
+                flat.update({f"{m}_trial{i}": part for i, part in enumerate(v)})
+            else:
+                flat[m] = v
+        save_npz(path, **flat)
         return
     key = "predictive_information" if "predictive_information" in local else next(iter(local))
+    values = local[key]
+    if isinstance(values, list):
+        values = np.concatenate(values)
     if suffix == ".npy":
-        save_npy(path, local[key])
+        save_npy(path, values)
     else:  # one value per line, full precision
-        write_text(path, "".join(f"{v!r}\n" for v in local[key].astype(float).tolist()))
+        write_text(path, "".join(f"{v!r}\n" for v in values.astype(float).tolist()))
 
 
 def _resolve_method(method: str) -> str:
@@ -242,8 +274,21 @@ def _example_path() -> Path:
 )
 @click.option("--x-cols", help="Columns of X (mi, cmi) or of the source (te), e.g. 0,1.")
 @click.option("--y-cols", help="Columns of Y (mi, cmi) or of the target (te), e.g. 2.")
-@click.option("--z-cols", help="Columns of the condition Z (cmi).")
-@click.option("--history", type=int, default=1, show_default=True, help="Target history k (te).")
+@click.option("--z-cols", help="Columns of the condition Z (cmi; optional for te: conditional TE).")
+@click.option(
+    "--history", type=int, default=1, show_default=True, help="Target history k (te); k of ais."
+)
+@click.option("--tau", type=int, default=1, show_default=True, help="Embedding delay of ais.")
+@click.option(
+    "--condition-lag", type=int, default=1, show_default=True, help="Delay of te's condition."
+)
+@click.option(
+    "--condition-history",
+    type=int,
+    default=1,
+    show_default=True,
+    help="History length of te's condition (per column).",
+)
 @click.option(
     "--source-history", type=int, default=1, show_default=True, help="Source history l (te)."
 )
@@ -255,6 +300,12 @@ def _example_path() -> Path:
 @click.option("--base", default="2", show_default=True, help="Log base: 2 (bits), e, or a number.")
 @click.option("--normalise", is_flag=True, help="Divide by log of the alphabet size.")
 @click.option("--key", help="Array name inside an .npz file.")
+@click.option(
+    "--trials",
+    is_flag=True,
+    help="Treat every array of an .npz (or the first axis of a 3-D array) as one trial: "
+    "samples are pooled, lagged pairs stay inside a trial.",
+)
 @click.option("--param", "params", multiple=True, metavar="NAME=VALUE", help="Estimator parameter.")
 @click.option(
     "--local",
@@ -278,6 +329,9 @@ def estimate_command(
     y_cols: str | None,
     z_cols: str | None,
     history: int,
+    tau: int,
+    condition_lag: int,
+    condition_history: int,
     source_history: int,
     bins: int | None,
     range_: tuple[float, float] | None,
@@ -285,6 +339,7 @@ def estimate_command(
     base: str,
     normalise: bool,
     key: str | None,
+    trials: bool,
     params: tuple[str, ...],
     local_out: Path | None,
     significance: int | None,
@@ -293,7 +348,8 @@ def estimate_command(
     """Estimate information measures of the trace in FILE (.npy, .npz, .csv).
 
     FILE holds shape (T,) or (T, d), time in rows. Without FILE the bundled
-    example pole-angle trace is used.
+    example pole-angle trace is used. With --trials an .npz's arrays (or a
+    3-D array's first axis) are trials, e.g. the episodes of a run.
     """
     from .. import estimators
     from ..registry import PluginLoadError, UnknownNameError
@@ -316,7 +372,7 @@ def estimate_command(
     measures = measure or ("entropy", "pi")
     if significance is not None and "entropy" in measure:
         raise click.ClickException(
-            "--significance tests a dependence (pi, mi, cmi, te); entropy has no null to test "
+            "--significance tests a dependence (pi, mi, cmi, te, ais); entropy has no null to test "
             "against: drop --measure entropy or --significance"
         )
 
@@ -333,6 +389,8 @@ def estimate_command(
             data, est, arr, results, p_values, local = _compute(
                 estimators, method, est_params, path, key, measures, x_cols, y_cols, z_cols,
                 lag, history, source_history, significance, local_out is not None,
+                trials=trials, tau=tau, condition_lag=condition_lag,
+                condition_history=condition_history,
             )  # fmt: skip
         if local is not None:
             _write_local(local_out, local)
@@ -352,33 +410,69 @@ def estimate_command(
         if msg not in seen:
             seen.add(msg)
             click.echo(f"warning: {msg}", err=True)
-    _report(est, method, path, arr, results, p_values, significance, local_out, lag, as_json)
+    n_trials = len(data) if trials else None
+    _report(
+        est, method, path, arr, results, p_values, significance, local_out, lag, as_json, n_trials
+    )
 
 
 def _compute(
     estimators, method, est_params, path, key, measures, x_cols, y_cols, z_cols, lag, history,
-    source_history, significance, want_local,
+    source_history, significance, want_local, trials=False, tau=1, condition_lag=1,
+    condition_history=1,
 ):  # fmt: skip
     """Load the trace and evaluate every measure (and p-values, local values)."""
-    data = load_trace(path, key)
+    if trials:
+        data = load_trials(path, key)
+        arrs = [t.reshape(-1, 1) if t.ndim == 1 else t for t in data]
+        for i, a in enumerate(arrs):
+            if a.ndim != 2:
+                raise ValueError(f"trial {i} must have shape (T,) or (T, d), got {data[i].shape}")
+        if len({a.shape[1] for a in arrs}) > 1:
+            raise ValueError(
+                f"every trial needs the same columns, got {[a.shape[1] for a in arrs]}"
+            )
+        arr = np.concatenate(arrs)
+    else:
+        data = load_trace(path, key)
+        arr = data.reshape(-1, 1) if data.ndim == 1 else data
+        if arr.ndim != 2:
+            raise ValueError(
+                f"the trace must have shape (T,) or (T, d), got {data.shape} "
+                "(--trials reads a 3-D array as trials)"
+            )
+        arrs = None
     est = estimators.get(method, **est_params)
-    arr = data.reshape(-1, 1) if data.ndim == 1 else data
-    if arr.ndim != 2:
-        raise ValueError(f"the trace must have shape (T,) or (T, d), got {data.shape}")
+
+    def cols(m):
+        if arrs is None:
+            return _columns(arr, m, x_cols, y_cols, z_cols)
+        parts = [_columns(a, m, x_cols, y_cols, z_cols) for a in arrs]
+        return tuple(None if p[0] is None else list(p) for p in zip(*parts, strict=True))
+
+    whole = data if arrs is None else arrs
     calls: dict[str, tuple] = {}  # estimator method -> (args, kwargs)
     for m in measures:
         if m == "entropy":
-            calls["entropy"] = ((data,), {})
+            calls["entropy"] = ((whole,), {})
         elif m == "pi":
-            calls["predictive_information"] = ((data,), {"lag": lag})
+            calls["predictive_information"] = ((whole,), {"lag": lag})
+        elif m == "ais":
+            calls["active_information_storage"] = ((whole,), {"k": history, "tau": tau})
         else:
-            xs, ys, zs = _columns(arr, m, x_cols, y_cols, z_cols)
+            xs, ys, zs = cols(m)
             if m == "mi":
                 calls["mutual_information"] = ((xs, ys), {})
             elif m == "cmi":
                 calls["conditional_mutual_information"] = ((xs, ys, zs), {})
             else:
                 kw = {"k": history, "l": source_history, "lag": lag}
+                if zs is not None:
+                    kw.update(
+                        condition=zs,
+                        condition_lag=condition_lag,
+                        condition_history=condition_history,
+                    )
                 calls["transfer_entropy"] = ((xs, ys), kw)
     results = {m: getattr(est, m)(*a, **kw) for m, (a, kw) in calls.items()}
     p_values: dict[str, float] = {}
@@ -391,11 +485,15 @@ def _compute(
                 p_values[m] = res.p_value
     local = None
     if want_local:
-        local = {m: getattr(est, f"local_{m}")(*a, **kw) for m, (a, kw) in calls.items()}
+        local = {}
+        for m, (a, kw) in calls.items():
+            local[m] = getattr(est, f"local_{m}")(*a, **kw)  # trials: a list per trial
     return data, est, arr, results, p_values, local
 
 
-def _report(est, method, path, arr, results, p_values, significance, local_out, lag, as_json):
+def _report(
+    est, method, path, arr, results, p_values, significance, local_out, lag, as_json, n_trials=None
+):
     unit = "normalised" if getattr(est, "normalise", False) else est.unit
     if as_json:
         out: dict[str, Any] = {
@@ -406,6 +504,7 @@ def _report(est, method, path, arr, results, p_values, significance, local_out, 
             "file": str(path),
             "lag": lag,
             "estimator": _describe(est),
+            **({"n_trials": n_trials} if n_trials is not None else {}),
             "params": {k: v for k, v in est.get_params().items() if _jsonable(v)},
         }
         out.update(results)
@@ -416,7 +515,10 @@ def _report(est, method, path, arr, results, p_values, significance, local_out, 
             out["local"] = str(local_out)
         click.echo(json.dumps(out))
         return
-    click.echo(f"{path.name}: {arr.shape[0]} samples x {arr.shape[1]} dims, method {method}")
+    trials = f" in {n_trials} trials" if n_trials is not None else ""
+    click.echo(
+        f"{path.name}: {arr.shape[0]} samples x {arr.shape[1]} dims{trials}, method {method}"
+    )
     click.echo(f"estimator: {_describe(est)}")
     for name, value in results.items():
         p = f" (p = {p_values[name]:.4g}, {significance} surrogates)" if name in p_values else ""
