@@ -343,3 +343,25 @@ def test_cli_trials_conditional_te_and_ais(tmp_path):
     # without --trials an .npz of several arrays needs --key, as before
     res = CliRunner().invoke(main, ["estimate", str(path), "--measure", "ais"])
     assert res.exit_code == 1 and "--key" in res.output
+
+
+def test_pairwise_forwards_ais_and_trials_to_its_inner_estimator():
+    import warnings
+
+    rng = np.random.default_rng(13)
+    S = np.cumsum(rng.normal(size=(500, 4)), axis=0)
+    trials = [S[:200], S[200:]]
+    pw = estimators.get("pairwise", pairs="all", bins=4)
+    inner = estimators.get("binned", bins=4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ref = sum(inner.active_information_storage([t[:, [k, l]] for t in trials], k=2)
+                  for k, l in pw.draw_pairs(4))  # fmt: skip
+        assert pw.active_information_storage(trials, k=2) == pytest.approx(ref, abs=1e-10)
+        assert pw.predictive_information(trials) == pytest.approx(
+            pw.active_information_storage(trials), abs=1e-10
+        )
+        loc = pw.local_active_information_storage(trials, k=2)
+        assert [v.shape[0] for v in loc] == [198, 298]
+    with pytest.raises(NotImplementedError, match="sets of variables"):
+        pw.o_information(S)

@@ -21,7 +21,7 @@ import numpy as np
 
 from .._validation import check_base, check_int
 from . import _pairwise_kernels as PK
-from .base import Estimator
+from .base import Estimator, is_trials
 from .binned import BinnedEstimator, exact_integers, warn_undersampled
 
 __all__ = ["PairwiseEstimator"]
@@ -365,6 +365,62 @@ class PairwiseEstimator(Estimator):
     def _local_block_pi(self, S: np.ndarray, lag: int, past: int, future: int) -> np.ndarray:
         pairs = self._draw(S.shape[1], "s")
         return self._loop("_local_block_pi", pairs, (S,), lag, past, future)
+
+    # -- lagged measures of trials, AIS: sums over pairs of the inner measure -------
+    def _pair_sum(self, method: str, x: Any, local: bool, **kw: Any):
+        """sum over pairs (k, l) of the inner ``method`` on columns (k, l) of x, in
+        this estimator's unit (trials stay trials: each pair's measure pools them)."""
+        lists, many = self._trial_list(x, "s")
+        pairs = self._draw(lists[0].shape[1], "s")
+        total: Any = 0.0
+        for k, l in pairs:
+            inner = self._pair_inner(k, l)
+            sub = [np.ascontiguousarray(t[:, [k, l]]) for t in lists]
+            v = getattr(inner, method)(sub if many else sub[0], **kw)
+            if local and many:
+                v = [a * inner._log_base for a in v]
+                total = (
+                    v
+                    if isinstance(total, float)
+                    else [a + b for a, b in zip(total, v, strict=True)]
+                )
+            else:
+                total = total + np.asarray(v) * inner._log_base
+        div = self._divisor(self._log_alphabet(lists[0])) if self.normalise else self._log_base
+        if local:
+            return [a / div for a in total] if many else total / div
+        return float(total) / div
+
+    def predictive_information(self, s: Any, lag: int = 1, past: int = 1, future: int = 1):
+        if is_trials(s):
+            kw = {"lag": lag, "past": past, "future": future}
+            return self._pair_sum("predictive_information", s, False, **kw)
+        return super().predictive_information(s, lag, past, future)
+
+    def local_predictive_information(self, s: Any, lag: int = 1, past: int = 1, future: int = 1):
+        if is_trials(s):
+            kw = {"lag": lag, "past": past, "future": future}
+            return self._pair_sum("local_predictive_information", s, True, **kw)
+        return super().local_predictive_information(s, lag, past, future)
+
+    def active_information_storage(self, x: Any, k: int = 1, tau: int = 1) -> float:
+        """sum over the sensor pairs of the inner AIS of (S_k, S_l)."""
+        return self._pair_sum("active_information_storage", x, False, k=k, tau=tau)
+
+    def local_active_information_storage(self, x: Any, k: int = 1, tau: int = 1):
+        return self._pair_sum("local_active_information_storage", x, True, k=k, tau=tau)
+
+    def _lagged(self, variables, roles, alpha=None):
+        raise NotImplementedError(
+            "pairwise: significance of AIS, of conditional TE and of lagged measures of "
+            "trials is not supported; test the pairs with the inner estimator"
+        )
+
+    def _set_measures(self, x, groups, which, local):
+        raise NotImplementedError(
+            "pairwise sums over sensor pairs; measures over sets of variables (total "
+            "correlation, dual total correlation, O-information) need the inner estimator"
+        )
 
     # -- significance -----------------------------------------------------------
     def _prepare_test(self, measure: str, data: tuple, kw: dict) -> tuple:
