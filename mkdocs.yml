@@ -21,6 +21,7 @@ nav:
   - Components:
       - Estimators: estimators.md
       - k-NN and pairwise estimators: estimators-knn.md
+      - "Information dynamics: trials, AIS, TE, higher-order": information-dynamics.md
       - Learners and combiners: learners.md
       - Cart-pole: cartpole.md
       - Hexapod: hexapod.md
