@@ -365,3 +365,19 @@ def test_pairwise_forwards_ais_and_trials_to_its_inner_estimator():
         assert [v.shape[0] for v in loc] == [198, 298]
     with pytest.raises(NotImplementedError, match="sets of variables"):
         pw.o_information(S)
+
+
+def test_ksg_jitters_a_series_once_before_embedding_also_for_trials_and_ais():
+    rng = np.random.default_rng(14)
+    s = np.round(np.cumsum(rng.normal(size=500)), 1)  # repeated values: noise matters
+    est = estimators.get("ksg", noise=1e-3)
+    pi = est.predictive_information(s)
+    assert est.active_information_storage(s) == pi
+    assert est.predictive_information([s]) == pi
+
+
+def test_a_condition_given_as_a_list_of_numbers_is_one_process():
+    rng = np.random.default_rng(15)
+    x, y, z = rng.normal(size=(3, 300))
+    est = estimators.get("gaussian")
+    assert est.transfer_entropy(x, y, condition=list(z)) == est.transfer_entropy(x, y, condition=z)

@@ -635,7 +635,7 @@ class Estimator(ParamsMixin, abc.ABC):
             cl = check_int(condition_lag, "condition_lag", minimum=0)
             m = check_int(condition_history, "condition_history", minimum=1)
             t0 = max(t0, cl + m - 2)
-            if not is_trials(target) and isinstance(condition, (list, tuple)) and condition:
+            if not is_trials(target) and type(condition) is not np.ndarray and is_trials(condition):
                 # one series: a list of condition processes, each its own column(s)
                 cols = [self._check(c, f"condition[{i}]") for i, c in enumerate(condition)]
                 if len({c.shape[0] for c in cols}) > 1:
