@@ -9,6 +9,8 @@ exact plug-in values of XOR and copy triplets; the issue's exact trial test.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -381,3 +383,27 @@ def test_a_condition_given_as_a_list_of_numbers_is_one_process():
     x, y, z = rng.normal(size=(3, 300))
     est = estimators.get("gaussian")
     assert est.transfer_entropy(x, y, condition=list(z)) == est.transfer_entropy(x, y, condition=z)
+
+
+def test_binned_analytic_null_is_the_g_test():
+    from scipy import stats
+
+    rng = np.random.default_rng(16)
+    est = estimators.get("binned", bins=3, range=(-0.5, 2.5))
+    ps = []
+    for _ in range(200):
+        x, y = rng.integers(0, 3, size=(2, 600))
+        ps.append(est.significance("mi", x, y, method="analytic").p_value)
+    assert stats.kstest(ps, "uniform").pvalue > 0.01
+    # by hand: 2 N I (nats) against chi2((3 - 1)(3 - 1) 3^k) for TE with target history k
+    x = rng.integers(0, 3, 500)
+    y = (np.r_[0, x[:-1]] + (rng.random(500) < 0.8) * rng.integers(0, 3, 500)) % 3
+    for k in (1, 2):
+        i = est.transfer_entropy(x, y, k=k) * math.log(2)
+        rows = 500 - k
+        p = est.significance("te", x, y, k=k, method="analytic").p_value
+        assert p == pytest.approx(stats.chi2.sf(2 * rows * i, 2 * 2 * 3**k), rel=1e-9)
+    with pytest.raises(ValueError, match="correction='none'"):
+        estimators.get("binned", bins=3, correction="miller-madow").significance(
+            "mi", x, y, method="analytic"
+        )

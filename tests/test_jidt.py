@@ -165,3 +165,24 @@ def test_ksg_conditional_te_equals_jidt(jidt):
         ref = float(calc.computeAverageLocalOfObservations())
         got = est.transfer_entropy(x, y, condition=z, condition_lag=cl, condition_history=m)
         assert got == pytest.approx(ref, rel=1e-9)
+
+
+def test_discrete_analytic_p_differs_from_jidt_by_its_unit_only(jidt):
+    # JIDT's discrete calculators build 2 N I from the value in bits; the G-test's
+    # chi-square law holds for nats (ours). Both use (|A| - 1)(|B| - 1)|C| dof.
+    from scipy import stats
+
+    d = jidt.JPackage("infodynamics.measures.discrete")
+    JInt = jidt.JArray(jidt.JInt, 1)
+    rng = np.random.default_rng(6)
+    x, y = rng.integers(0, 3, size=(2, 400))
+    calc = d.MutualInformationCalculatorDiscrete(3, 3, 0)
+    calc.initialise()
+    calc.addObservations(JInt(x.tolist()), JInt(y.tolist()))
+    bits = float(calc.computeAverageLocalOfObservations())
+    p_jidt = float(calc.computeSignificance().pValue)
+    est = estimators.get("binned", bins=3, range=(-0.5, 2.5))
+    assert est.mutual_information(x, y) == pytest.approx(bits, abs=1e-12)
+    assert p_jidt == pytest.approx(stats.chi2.sf(2 * 400 * bits, 4), rel=1e-6)
+    p = est.significance("mi", x, y, method="analytic").p_value
+    assert p == pytest.approx(stats.chi2.sf(2 * 400 * bits * math.log(2), 4), rel=1e-9)

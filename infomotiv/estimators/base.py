@@ -804,7 +804,8 @@ class Estimator(ParamsMixin, abc.ABC):
             in [min_shift, rows - min_shift] (JIDT's rotated surrogates;
             default ``min_shift`` rows // 10). "analytic" uses the estimator's
             closed-form null where it has one (``gaussian``: 2 N I in nats is
-            chi-square with dim(X) dim(Y) degrees of freedom); ``null`` is
+            chi-square with dim(X) dim(Y) degrees of freedom; ``binned``: the
+            G-test, (|X| - 1)(|Y| - 1)|Z| degrees of freedom); ``null`` is
             then empty.
         seed : int or None
             Seed of the numpy Generator that draws the surrogates.

@@ -523,6 +523,20 @@ class BinnedEstimator(Estimator):
             )
         return est
 
+    def _analytic_p_value(self, A, B, C, rows, estimate_nats):
+        """G-test: 2 N I (nats) ~ chi-square with (|A| - 1)(|B| - 1)|C| degrees of
+        freedom, |.| the alphabet sizes prod(bins) (JIDT's discrete calculators)."""
+        if self._method != CK.NONE:
+            raise ValueError("method='analytic' tests the plug-in estimate: use correction='none'")
+        from scipy import stats
+
+        df = (math.exp(A[2]) - 1.0) * (math.exp(B[2]) - 1.0)
+        if C is not None:
+            df *= math.exp(C[2])
+        if not df > 0:
+            return 1.0
+        return float(stats.chi2.sf(2.0 * rows * estimate_nats, df))
+
     # -- normalisation ------------------------------------------------------
     def _alphabet(self, log_alphabet: float) -> float:
         """|X| as a float, for James–Stein's uniform target."""
