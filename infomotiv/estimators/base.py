@@ -97,7 +97,7 @@ class _Lagged:
     C: np.ndarray | None
     lengths: list[int]  # rows per trial
     trials: bool  # the input was trials (local values come back per trial)
-    named: tuple  # (array, name) pairs for error messages
+    named: tuple  # (trials, name) pairs for error messages
     alpha: Any = None  # log alphabet for normalised values
 
 
@@ -572,10 +572,7 @@ class Estimator(ParamsMixin, abc.ABC):
 
         arrays = [build(role) for role in roles]
         est = self._embedded([[m for v, _ in role for m in metas[v]] for role in roles])
-        named = tuple(
-            (tr[0] if len(tr) == 1 else np.concatenate(tr), name)
-            for tr, (_, name, _) in zip(lists, variables, strict=True)
-        )
+        named = tuple((tr, name) for tr, (_, name, _) in zip(lists, variables, strict=True))
         C = arrays[2] if len(arrays) > 2 else None
         a = alpha(lists) if alpha is not None else None
         return _Lagged(est, arrays[0], arrays[1], C, lengths, many, named, a)
@@ -592,10 +589,9 @@ class Estimator(ParamsMixin, abc.ABC):
                 else est._conditional_mutual_information
             )
             v = fn(L.A, L.B, L.C)
-        if local:
-            self._check_local_done(v, *L.named)
-        else:
-            self._check_done(v, *L.named)
+        bad = np.isnan(v).any() if local else v != v
+        if bad:  # name the input that holds NaN or inf (the trials, pooled)
+            raise_not_finite(*((np.concatenate(tr), name) for tr, name in L.named))
         div = self._divisor(L.alpha) if self.normalise else self._log_base
         if not local:
             return float(v) / div
