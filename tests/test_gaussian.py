@@ -235,4 +235,4 @@ def test_singular_covariance_is_a_clear_error():
 def test_analytic_is_refused_by_estimators_without_one():
     x = np.random.default_rng(0).normal(size=100)
     with pytest.raises(NotImplementedError, match="analytic"):
-        estimators.get("binned", bins=4).significance("mi", x, x, method="analytic")
+        estimators.get("ksg").significance("mi", x, x**3, method="analytic")

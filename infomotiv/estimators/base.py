@@ -547,7 +547,9 @@ class Estimator(ParamsMixin, abc.ABC):
         holds the per-column metadata of each argument (x, y[, z])."""
         return self
 
-    def _lagged(self, variables: tuple, roles: tuple, alpha: Any = None) -> _Lagged:
+    def _lagged(
+        self, variables: tuple, roles: tuple, alpha: Any = None, label: str = ""
+    ) -> _Lagged:
         """Embed lagged blocks inside each trial and pool them over trials.
 
         ``variables`` are (data, name, jitter stream); ``roles`` (A, B[, C]) are
@@ -572,6 +574,8 @@ class Estimator(ParamsMixin, abc.ABC):
 
         arrays = [build(role) for role in roles]
         est = self._embedded([[m for v, _ in role for m in metas[v]] for role in roles])
+        if est is not self:  # warnings of the embedded estimator name this measure
+            est.__dict__["_warn_label"] = label
         named = tuple((tr, name) for tr, (_, name, _) in zip(lists, variables, strict=True))
         C = arrays[2] if len(arrays) > 2 else None
         a = alpha(lists) if alpha is not None else None
@@ -610,14 +614,14 @@ class Estimator(ParamsMixin, abc.ABC):
             def alpha(lists):
                 return min(past, future) * self._log_alphabet(lists[0][0])
 
-        return self._lagged(((s, "s", 0),), roles, alpha)
+        return self._lagged(((s, "s", 0),), roles, alpha, "predictive_information")
 
     def _ais_lagged(self, x: Any, k: Any, tau: Any) -> _Lagged:
         k = check_int(k, "k", minimum=1)
         tau = check_int(tau, "tau", minimum=1)
         roles = ([(0, j * tau) for j in range(k)], [(0, (k - 1) * tau + 1)])
         alpha = (lambda lists: self._log_alphabet(lists[0][0])) if self.normalise else None
-        return self._lagged(((x, "x", 0),), roles, alpha)
+        return self._lagged(((x, "x", 0),), roles, alpha, "active_information_storage")
 
     def _te_lagged(
         self, source, target, k, l, lag, condition, condition_lag, condition_history
@@ -649,7 +653,7 @@ class Estimator(ParamsMixin, abc.ABC):
         if condition is not None:
             roles[2] += [(2, t0 + 2 - cl - m + j) for j in range(m)]
         alpha = (lambda lists: self._log_alphabet(lists[1][0])) if self.normalise else None
-        return self._lagged(tuple(variables), tuple(roles), alpha)
+        return self._lagged(tuple(variables), tuple(roles), alpha, "transfer_entropy")
 
     def active_information_storage(self, x: Any, k: int = 1, tau: int = 1) -> float:
         """Active information storage A = I(X_t^(k, tau) ; X_{t+1}) (Lizier et al. 2012).
@@ -698,6 +702,8 @@ class Estimator(ParamsMixin, abc.ABC):
 
     def _set_mi(self, Xs, meta, a: list, b: list, local: bool):
         est = self._embedded([[meta[c] for c in a], [meta[c] for c in b]])
+        if est is not self:
+            est.__dict__["_warn_label"] = "mutual_information (of a set of variables)"
         A, B = np.ascontiguousarray(Xs[:, a]), np.ascontiguousarray(Xs[:, b])
         return (est._local_mutual_information if local else est._mutual_information)(A, B)
 

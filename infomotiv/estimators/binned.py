@@ -305,7 +305,8 @@ class BinnedEstimator(Estimator):
         return X, lo, hi
 
     def _warn_cells(self, measure: str, n: int, cells: int, stacklevel: int = 4) -> None:
-        warn_undersampled(self.name, measure, n, cells, stacklevel)
+        label = self.__dict__.get("_warn_label") or measure  # set for embedded codes
+        warn_undersampled(self.name, label, n, cells, stacklevel)
 
     def _codes(self, X: np.ndarray, spec, name: str) -> tuple[np.ndarray, int]:
         """Joint bin codes of all columns of X and their alphabet bound."""
