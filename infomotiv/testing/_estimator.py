@@ -146,7 +146,7 @@ def check_bad_input(make: Factory) -> None:
             [good[:50], good[:40, :1]] if d > 1 else [good[:50], np.zeros((40, 2))]
         ),
         "trials with different columns",
-    )  # noqa: E501
+    )
     _raises(ValueError, lambda: est.mutual_information([good[:50]], [good[:40]]), "trial lengths")
     _raises(ValueError, lambda: est.entropy(np.zeros(1)), "one sample")
     _raises(ValueError, lambda: est.entropy(np.zeros((10, 0))), "no columns")
@@ -175,7 +175,8 @@ def check_integer_input(make: Factory) -> None:
 
 
 def check_trials_pool(make: Factory) -> None:
-    """Trials (a list of arrays) pool their samples; lagged pairs stay inside a trial."""
+    """Trials (a list of arrays) pool their samples: MI of trials is MI of the
+    concatenation, one trial is the series itself, local values come per trial."""
     est = make()
     d = _d(est)
     x, y = _data(seed=8, d=d), _data(seed=9, d=d)
