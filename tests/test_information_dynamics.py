@@ -407,3 +407,17 @@ def test_binned_analytic_null_is_the_g_test():
         estimators.get("binned", bins=3, correction="miller-madow").significance(
             "mi", x, y, method="analytic"
         )
+
+
+def test_ksg_total_correlation_of_two_variables_is_ksg_mi():
+    # m = 2: TC = psi(N) + psi(k) - <psi(n_x + 1) + psi(n_y + 1)>, KSG algorithm 1 (eq. 8);
+    # DTC has the same counts, so O = 0
+    rng = np.random.default_rng(17)
+    x = rng.standard_normal((800, 2))
+    y = x[:, :1] + rng.standard_normal((800, 1))
+    est = estimators.get("ksg", k=4)
+    W = np.c_[x, y]
+    mi = est.mutual_information(x, y)
+    assert est.total_correlation(W, groups=[[0, 1], [2]]) == pytest.approx(mi, abs=1e-12)
+    assert est.dual_total_correlation(W, groups=[[0, 1], [2]]) == pytest.approx(mi, abs=1e-12)
+    assert est.o_information(W, groups=[[0, 1], [2]]) == pytest.approx(0.0, abs=1e-12)

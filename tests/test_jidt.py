@@ -186,3 +186,30 @@ def test_discrete_analytic_p_differs_from_jidt_by_its_unit_only(jidt):
     assert p_jidt == pytest.approx(stats.chi2.sf(2 * 400 * bits, 4), rel=1e-6)
     p = est.significance("mi", x, y, method="analytic").p_value
     assert p == pytest.approx(stats.chi2.sf(2 * 400 * bits * math.log(2), 4), rel=1e-9)
+
+
+@pytest.mark.parametrize("family", ["Gaussian", "Kraskov"])
+def test_total_correlation_dtc_and_o_information_equal_jidt(jidt, family):
+    pkg = jidt.JPackage(f"infodynamics.measures.continuous.{family.lower()}")
+    rng = np.random.default_rng(7)
+    a, b = rng.standard_normal((2, 2000))
+    X = np.c_[a, b, a + b + 0.5 * rng.standard_normal(2000), a + 0.3 * rng.standard_normal(2000)]
+    if family == "Gaussian":
+        est = estimators.get("gaussian", base="e")
+    else:
+        est = estimators.get("ksg", k=4, base="e", standardise=False)
+    names = {
+        "total_correlation": "MultiInfoCalculator"
+        + ("Kraskov1" if family == "Kraskov" else family),
+        "dual_total_correlation": "DualTotalCorrelationCalculator" + family,
+        "o_information": "OInfoCalculator" + family,
+    }
+    for ours, theirs in names.items():
+        calc = getattr(pkg, theirs)()
+        if family == "Kraskov":
+            for key, value in (("k", 4), ("NORMALISE", "false"), ("NOISE_LEVEL_TO_ADD", 0)):
+                calc.setProperty(key, str(value))
+        calc.initialise(4)
+        calc.setObservations(_arr(jidt, X))
+        ref = float(calc.computeAverageLocalOfObservations())
+        assert getattr(est, ours)(X) == pytest.approx(ref, rel=1e-9, abs=1e-12), ours

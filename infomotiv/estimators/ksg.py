@@ -367,6 +367,42 @@ class KSGEstimator(Estimator):
             clone = self.__dict__["_noise_free"] = type(self)(**{**self.get_params(), "noise": 0.0})
         return clone
 
+    def _set_measures(self, x, groups, which, local):
+        """TC, DTC, O from one joint neighbour search (JIDT's Kraskov forms).
+
+        With eps_i the distance to the k-th neighbour in the joint space and
+        n_j(i), n_-j(i) the other points strictly within eps_i in variable j
+        and in all variables but j (m variables, N points):
+        TC = (m - 1) psi(N) + psi(k) - < sum_j psi(n_j + 1) > (Kraskov et al.
+        2004, eq. 14 form) and DTC = psi(N) + (m - 1) psi(k) - < sum_j
+        psi(n_-j + 1) > (the Kozachenko-Leonenko entropies at the joint eps,
+        whose log-distance terms cancel). Samples with k exact copies (eps = 0)
+        fall back to the chain rule of KSG MI, which treats them as atoms.
+        """
+        from scipy.special import digamma
+
+        Xs, meta, G, lengths, many, X = self._groups_of(x, groups)
+        self._check_n(Xs.shape[0], "x")
+        W = self._standardised(Xs)[0] if self.standardise else Xs
+        eps, _, _, _ = self._run(K.joint_knn, np.ascontiguousarray(W), self._k, 1)
+        if not np.all(eps > 0.0):
+            return super()._set_measures(x, groups, which, local)
+        n, m, k = W.shape[0], len(G), self._k
+        every = [c for g in G for c in g]
+
+        def counts(cols):
+            return self._run(K.marginal_counts, np.ascontiguousarray(W[:, cols]), eps, True)
+
+        tc = (m - 1) * digamma(n) + digamma(k) - sum(digamma(counts(g) + 1.0) for g in G)
+        if which != "tc":
+            rest = [[c for c in every if c not in g] for g in G]
+            dtc = digamma(n) + (m - 1) * digamma(k) - sum(digamma(counts(r) + 1.0) for r in rest)
+        v = tc if which == "tc" else (dtc if which == "dtc" else tc - dtc)
+        v = np.asarray(v, dtype=float) / self._log_base
+        if local:
+            return np.split(v, np.cumsum(lengths)[:-1]) if many else v
+        return float(v.mean())
+
     # -- significance: jitter once, so every surrogate shares the estimate's noise
     def _prepare_test(self, measure: str, data: tuple, kw: dict) -> tuple:
         A, B, C, n = self._unstandardised_test(measure, data, kw)
