@@ -421,3 +421,23 @@ def test_ksg_total_correlation_of_two_variables_is_ksg_mi():
     assert est.total_correlation(W, groups=[[0, 1], [2]]) == pytest.approx(mi, abs=1e-12)
     assert est.dual_total_correlation(W, groups=[[0, 1], [2]]) == pytest.approx(mi, abs=1e-12)
     assert est.o_information(W, groups=[[0, 1], [2]]) == pytest.approx(0.0, abs=1e-12)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.lists(st.integers(8, 40), min_size=2, max_size=4), st.integers(0, 2**31 - 1))
+def test_gaussian_measures_do_not_depend_on_trial_order(lengths, seed):
+    rng = np.random.default_rng(seed)
+    xs = [rng.standard_normal((n, 3)) for n in lengths]
+    xs = [np.c_[x[:, :2], x[:, 2] + 0.5 * x[:, 0]] for x in xs]
+    order = rng.permutation(len(xs))
+    rx = [xs[i] for i in order]
+    est = estimators.get("gaussian")
+    for m in ("entropy", "total_correlation", "o_information", "active_information_storage"):
+        assert getattr(est, m)(xs) == pytest.approx(getattr(est, m)(rx), rel=1e-9, abs=1e-12)
+    te = est.transfer_entropy(
+        [x[:, 0] for x in xs], [x[:, 2] for x in xs], condition=[x[:, 1] for x in xs]
+    )
+    te_r = est.transfer_entropy(
+        [x[:, 0] for x in rx], [x[:, 2] for x in rx], condition=[x[:, 1] for x in rx]
+    )
+    assert te == pytest.approx(te_r, rel=1e-9, abs=1e-12)
