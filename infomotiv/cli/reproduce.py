@@ -48,8 +48,10 @@ def configs_of(name: str, seeds: int, batches: int) -> list[dict[str, Any]]:
 
 @click.command("reproduce")
 @click.argument("name", default="cartpole-B")
-@click.option("--seeds", type=int, default=None, help="Seeds 0..N-1 (default: the preset's, 8).")
-@click.option("--batches", type=int, default=None,
+@click.option("--seeds", type=int, default=None, envvar="INFOMOTIV_REPRODUCE_SEEDS",
+              show_envvar=True, help="Seeds 0..N-1 (default: the preset's, 8).")  # fmt: skip
+@click.option("--batches", type=int, default=None, envvar="INFOMOTIV_REPRODUCE_BATCHES",
+              show_envvar=True,
               help="Batches per run (default: the preset's, the paper's 10000).")  # fmt: skip
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Results folder (default results/NAME); give it its own folder.")  # fmt: skip
