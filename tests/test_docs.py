@@ -1,28 +1,26 @@
 """The documentation cannot rot: the site builds in strict mode, and every
 fenced code block of the README and docs/*.md runs (see docs/docs-tests.md).
 
-Blocks run in a fresh temporary directory per page, in page order, with the
-placeholder files the docs name (``traces.npy`` ...) created there. Markers
+Blocks run in a fresh, empty temporary directory per page, in page order (a
+block reads only what an earlier block of its page wrote). Markers
 on the lines before a block (HTML comments, visible in the Markdown source):
 
 * ``<!-- skip-test: reason -->``: not run (installs packages, runs for minutes);
   the README's ``<!-- main-command -->`` and ``<!-- test-command -->`` too;
 * ``<!-- doctest-replace: OLD => NEW -->``: run with OLD replaced by NEW (a
-  reduced scale); OLD must occur in the block.
+  reduced scale); OLD must occur in the block, and NEW may differ from it only
+  in numbers no larger than OLD's (test_replacements_only_scale_down).
 """
 
 from __future__ import annotations
 
 import os
 import re
-import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -116,6 +114,46 @@ def test_the_collector_reads_markers(tmp_path):
     assert (three.lang, three.code, three.line) == ("text", "shown\n", 13)
 
 
+_NUMBER = re.compile(r"\d+(?:\.\d*)?(?:[eE][-+]?\d+)?")
+
+
+def scaled_down(old: str, new: str) -> bool:
+    """Whether ``new`` is ``old`` with numbers replaced by numbers no larger."""
+    if _NUMBER.sub("#", old) != _NUMBER.sub("#", new):
+        return False
+    return all(
+        float(b) <= float(a)
+        for a, b in zip(_NUMBER.findall(old), _NUMBER.findall(new), strict=True)
+    )
+
+
+def test_replacements_only_scale_down():
+    assert scaled_down("--batches 2000", "--batches 20")
+    assert scaled_down("seed=range(8)", "seed=range(2)")
+    assert not scaled_down("--batches 50", "--batches 1 --task-param horizon=50")
+    assert not scaled_down("--batches 20", "--batches 200")
+    assert not scaled_down("infomotiv reproduce", "infomotiv reproduce --out results/B")
+    bad = [f"{b.id}: {old!r} => {new!r}" for b in ALL for old, new in b.replace
+           if not scaled_down(old, new)]  # fmt: skip
+    assert not bad, (
+        "doctest-replace may only scale numbers down (what runs is what a reader "
+        "types): " + "; ".join(bad)
+    )
+
+
+def _command(page: Path, lead: str) -> list[str]:
+    return [b.code for b in collect(page) if b.lang == "bash" and b.code.startswith(lead)]
+
+
+def test_the_quickstart_shows_the_readmes_two_commands():
+    readme = {b.skip: b.code for b in collect(ROOT / "README.md") if b.skip}
+    main = readme["the README's main-command: CI runs it itself"]
+    test = readme["the README's test-command: CI runs it itself"]
+    assert "infomotiv reproduce" in main and "python -m pytest" in test
+    quick = _command(ROOT / "docs" / "quickstart.md", "python3 -m venv")
+    assert quick == [main, test]
+
+
 @pytest.fixture(scope="session")
 def namespaces():
     """One namespace per page: its python blocks build on each other, as in a notebook."""
@@ -125,20 +163,13 @@ def namespaces():
 
 @pytest.fixture(scope="session")
 def page_dirs(tmp_path_factory):
-    """One working directory per page, with the placeholder files the docs use."""
+    """One empty working directory per page: the files a block reads, an earlier
+    block of the same page wrote (as a reader following the page would)."""
     made: dict[Path, Path] = {}
 
     def get(page: Path) -> Path:
         if page not in made:
-            d = tmp_path_factory.mktemp(page.stem)
-            rng = np.random.default_rng(0)
-            t = np.cumsum(rng.normal(size=(2000, 3)), axis=0) * 0.05
-            np.save(d / "traces.npy", t[:, :2])
-            np.savez(d / "traces.npz", sensors=t)
-            np.savetxt(d / "traces.csv", t[:, :2], delimiter=",", header="a,b", comments="")
-            src = resources.files("infomotiv") / "data" / "example_pole_angle.npy"
-            shutil.copyfile(str(src), d / "pole_angle.npy")
-            made[page] = d
+            made[page] = tmp_path_factory.mktemp(page.stem)
         return made[page]
 
     return get

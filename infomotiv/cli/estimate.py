@@ -11,7 +11,6 @@ import json
 import math
 import re
 import warnings
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -228,7 +227,9 @@ def _describe(est: Any) -> str:
 
 
 def _example_path() -> Path:
-    return Path(str(resources.files("infomotiv") / "data" / EXAMPLE_TRACE))
+    from ..data import example_path
+
+    return Path(example_path(EXAMPLE_TRACE))
 
 
 @click.command("estimate")
