@@ -2,6 +2,11 @@ site_name: infomotiv
 site_description: Information-driven robot learning (Zahedi, Martius & Ay 2013)
 docs_dir: docs
 strict: true
+# the site reads from the file system (file://): page.html links, no folder URLs,
+# nothing loaded from the network (tests/test_docs_offline.py)
+use_directory_urls: false
+hooks:
+  - mkdocs_hooks.py
 theme:
   name: material
   font: false          # no web fonts: the site builds and reads offline
@@ -45,11 +50,17 @@ markdown_extensions:
   - pymdownx.highlight
   - pymdownx.superfences
   - mkdocs-click
+extra:
+  # mkdocs-material's offline plugin would load this shim from a CDN; a copy of
+  # the npm package's file instead (docs/javascripts/iframe-worker-shim.js)
+  polyfills:
+    - javascripts/iframe-worker-shim.js
 extra_javascript:
   - javascripts/mathjax.js
-  - https://unpkg.com/mathjax@3/es5/tex-mml-chtml.js
+  - javascripts/mathjax/tex-mml-svg.js   # added by mkdocs_hooks.py from site-packages
 plugins:
   - search
+  - offline
   - mkdocstrings:
       default_handler: python
       handlers:

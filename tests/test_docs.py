@@ -19,7 +19,10 @@ import re
 import subprocess
 import sys
 from dataclasses import dataclass
+from html import unescape
+from html.parser import HTMLParser
 from pathlib import Path
+from urllib.parse import unquote, urlsplit
 
 import pytest
 
@@ -215,18 +218,111 @@ def _installed(dist: str) -> bool:
     return True
 
 
-def test_mkdocs_builds_in_strict_mode(tmp_path):
+@pytest.fixture(scope="module")
+def site(tmp_path_factory) -> Path:
+    """The site, built once with ``mkdocs build --strict`` (warnings are errors)."""
     pytest.importorskip("mkdocs", reason="mkdocs is in the docs extra")
     pytest.importorskip("mkdocstrings", reason="mkdocstrings is in the docs extra")
+    out = tmp_path_factory.mktemp("site") / "site"
     res = subprocess.run(
-        [sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(tmp_path / "site")],
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(out)],
         cwd=ROOT, env={**_env(), "NO_MKDOCS_2_WARNING": "1"}, capture_output=True, text=True,
         timeout=300,
     )  # fmt: skip
     assert res.returncode == 0, res.stdout + res.stderr
-    site = tmp_path / "site"
-    cli = (site / "cli" / "index.html").read_text()
+    return out
+
+
+def test_mkdocs_builds_in_strict_mode(site):
+    cli = (site / "cli.html").read_text()
     for command in ("estimate", "run", "sweep", "plot", "render", "plugins"):
         assert f"infomotiv {command}" in cli, f"the CLI reference lacks {command}"
-    api = (site / "api" / "index.html").read_text()
+    api = (site / "api.html").read_text()
     assert "check_estimator" in api and "predictive_information" in api
+
+
+class _Refs(HTMLParser):
+    """(tag, attribute, value, rel) of every URL an HTML page references."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.refs: list[tuple[str, str, str, str]] = []
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        for name in ("href", "src"):
+            if a.get(name) is not None:
+                self.refs.append((tag, name, a[name], a.get("rel") or ""))
+
+
+def _refs(page: Path) -> list[tuple[str, str, str, str]]:
+    parser = _Refs()
+    parser.feed(page.read_text(encoding="utf-8"))
+    return parser.refs
+
+
+def test_the_site_reads_offline(site):
+    """Opened from file://: no script or stylesheet from the network, and every
+    internal link (pages, images, scripts, styles) is a file of the site (a
+    folder would open a directory listing)."""
+    # 404.html is a web server's page for any missing URL (root-relative links);
+    # the file system never shows it
+    pages = sorted(p for p in site.rglob("*.html") if p.name != "404.html")
+    assert len(pages) > 20
+    remote, broken = [], []
+    for page in pages:
+        for tag, attr, url, rel in _refs(page):
+            where = f"{page.relative_to(site)}: <{tag} {attr}={url!r}>"
+            parts = urlsplit(url)
+            if parts.scheme or url.startswith("//"):
+                if (tag == "script" or "stylesheet" in rel or tag == "link") and (
+                    parts.scheme in ("http", "https") or url.startswith("//")
+                ):
+                    remote.append(where)
+                continue
+            if not parts.path:  # a fragment of the page itself
+                continue
+            target = (page.parent / unquote(parts.path)).resolve()
+            if not target.is_file():
+                broken.append(where)
+    assert not remote, "loaded from the network: " + "; ".join(remote[:10])
+    assert not broken, f"{len(broken)} internal links to no file: " + "; ".join(broken[:10])
+
+
+def test_math_is_rendered_by_the_bundled_mathjax(site):
+    mathjax = site / "javascripts" / "mathjax" / "tex-mml-svg.js"
+    assert mathjax.is_file() and b"MathJax" in mathjax.read_bytes()[:200_000]
+    concepts = (site / "concepts.html").read_text()
+    assert 'class="arithmatex"' in concepts
+    assert "javascripts/mathjax/tex-mml-svg.js" in concepts
+
+
+def _words(text: str) -> str:
+    """``text`` with runs of white space and Markdown's emphasis marks as one space."""
+    return re.sub(r"[\s_*`]+", " ", text).strip()
+
+
+def _page_text(html: str) -> str:
+    return _words(unescape(re.sub(r"<[^>]+>", " ", html)))
+
+
+def test_the_cli_reference_shows_whole_help_texts(site):
+    import click
+
+    from infomotiv.cli import main
+
+    html = (site / "cli.html").read_text()
+    page = _page_text(html)
+    items = {_page_text(li).replace(" :", ":")
+             for li in re.findall(r"<li>(.*?)</li>", html, flags=re.S)}  # fmt: skip
+    for name, command in main.commands.items():
+        ctx = click.Context(command, info_name=name)
+        helptext = _words(command.help or "")
+        assert helptext and helptext in page, f"infomotiv {name}: help text not whole"
+        first = (command.help or "").strip().splitlines()[0]
+        if _words(first) != helptext:  # a list of the help's first lines cuts sentences
+            assert f"{name}: {_words(first)}" not in items, f"infomotiv {name}: cut {first!r}"
+        for param in command.get_params(ctx):
+            record = param.get_help_record(ctx)
+            if record is not None:
+                assert _words(record[1]) in page, f"infomotiv {name} {record[0]}: help cut"
