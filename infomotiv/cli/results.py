@@ -78,14 +78,24 @@ def results_command(
     threshold, and the Mann-Whitney U p-value (raw and Holm-adjusted) and
     Cliff's delta of each gamma > 0 cell against its gamma = 0 cell."""
     from .._io import write_text
-    from ..experiments.results import cell_table, table_notes, to_json
+    from ..experiments import provenance
+    from ..experiments.results import cell_table, sweep_axes, table_notes, to_json
 
-    runs, cells, _ = load_tables(directory, thresholds, smooth, final_window, n_boot, boot_seed)
+    runs, cells, records = load_tables(
+        directory, thresholds, smooth, final_window, n_boot, boot_seed
+    )
+    configs = {rec.run_id: rec.config for rec in records}
+    for line in provenance.folder_warnings(directory, configs, sweep_axes(directory, records)):
+        click.echo(f"warning: {line}", err=True)
     if csv_path is not None:
         table = _lists_joined(runs) if show_runs else _flat_cells(cells)
         write_text(csv_path, table.to_csv(index=False))
     if as_json:
-        click.echo(json.dumps(to_json(runs, cells), indent=1, allow_nan=False))
+        doc = to_json(runs, cells)
+        prov = provenance.read_provenance(directory)
+        for run in doc["runs"]:  # what wrote each record (None: written before it was kept)
+            run["provenance"] = prov.get(run["run_id"])
+        click.echo(json.dumps(doc, indent=1, allow_nan=False))
         return
     if show_runs:
         click.echo(runs.to_string(index=False))

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from .._io import save_npz, temp_target, write_json
+from . import provenance
 
 __all__ = [
     "RunResult", "DamagedRecord", "RunLocked", "RunLock", "RunSlot", "run_id", "jsonable",
@@ -90,6 +91,10 @@ class RunResult:
         batch), counted as failed ones (``Task.failure_r_ex``); in the JSON.
     loaded : bool
         True when the result was read from an earlier record, not computed now.
+    provenance : dict
+        What wrote the record (:mod:`.provenance`: versions, git commit,
+        platform, command line, start and end times); in the JSON, not in the
+        config. Empty for records written before it was kept.
     """
 
     r_ex: np.ndarray
@@ -107,6 +112,7 @@ class RunResult:
     unstable_episodes: list[list[int]] = field(default_factory=list)
     cpu_time: float | None = None
     loaded: bool = False
+    provenance: dict[str, Any] = field(default_factory=dict)
 
     @property
     def complete(self) -> bool:
@@ -170,6 +176,8 @@ def save_result(res: RunResult, path: str | Path) -> Path:
     The .npz is written first, then the .json; each appears complete or not
     at all, and an interrupted write leaves the previous files intact (a
     .json that does not match its .npz is reported as damaged on loading).
+    The JSON carries ``res.provenance``, or (where that is empty) the
+    provenance of this process now (:func:`.provenance.collect`).
     Returns the .npz path.
     """
     base = _base(path)
@@ -191,6 +199,7 @@ def save_result(res: RunResult, path: str | Path) -> Path:
             "final_r_ex": float(res.r_ex[-1]) if len(res.r_ex) else None,
             "mean_r_ex_last_10pc": float(tail.mean()) if len(res.r_ex) else None,
         },
+        "provenance": jsonable(res.provenance or provenance.collect()),
     }
     write_json(_with(base, ".json"), meta)
     return npz
@@ -234,6 +243,9 @@ def load_result(path: str | Path) -> RunResult:
         best_r_ex, wall = float(meta["best_r_ex"]), float(meta["wall_time"])
         unstable = [[int(b), int(e)] for b, e in meta.get("unstable_episodes", [])]
         cpu = None if meta.get("cpu_time") is None else float(meta["cpu_time"])
+        prov = meta.get("provenance") or {}
+        if not isinstance(prov, dict):
+            raise TypeError("provenance")
     except (TypeError, KeyError, ValueError) as exc:
         raise DamagedRecord(f"damaged record {meta_path.name}: missing or bad {exc}") from None
     if not isinstance(config, dict):
@@ -251,7 +263,7 @@ def load_result(path: str | Path) -> RunResult:
     return RunResult(
         **{k: z[k] for k in ARRAYS}, best_r_ex=best_r_ex, wall_time=wall, config=config,
         batches_done=done, r_in_by_irf=extra, unstable_episodes=unstable, cpu_time=cpu,
-        loaded=True,
+        loaded=True, provenance=prov,
     )  # fmt: skip
 
 
@@ -565,6 +577,9 @@ class RunSlot:
         self.checkpoint: dict[str, Any] | None = None
         self._lock: RunLock | None = None
         self._keep_complete = False  # never overwrite a complete record with a partial one
+        self._started = provenance.utc_now()
+        self._earlier: list[dict[str, Any]] = []
+        self._resumed_at: int | None = None
 
     def __enter__(self) -> RunSlot:
         if self.base is None:
@@ -586,12 +601,42 @@ class RunSlot:
         clean_temp(self.base.parent, only=self.base.name)
         if self.resume:
             self.checkpoint = load_checkpoint(self.base, self.config)
+        if self.checkpoint is not None:
+            self._resumed_from(self.checkpoint)
         return self
+
+    def _resumed_from(self, state: dict[str, Any]) -> None:
+        """Keep the earlier sessions' provenance; one line if another build wrote it."""
+        try:
+            meta = json.loads(_with(self.base, ".json").read_text())
+            prev = meta.get("provenance") if isinstance(meta, dict) else None
+        except (OSError, ValueError):
+            prev = None
+        prev = prev if isinstance(prev, dict) else None
+        done = state.get("done")
+        self._resumed_at = int(done) if isinstance(done, (int, float)) else None
+        if prev:
+            self._earlier = [*prev.get("earlier", []), {k: v for k, v in prev.items()
+                                                        if k != "earlier"}]  # fmt: skip
+        now = provenance.collect()
+        if not provenance.same_build(prev, now):
+            at = f" at batch {self._resumed_at}" if self._resumed_at is not None else ""
+            logger.warning("note: resuming %s%s, written by %s, with %s", self.base.name, at,
+                           provenance.describe(prev), provenance.describe(now))  # fmt: skip
+
+    def _stamp(self, res: RunResult) -> None:
+        prov = provenance.collect(started=self._started)
+        if self._resumed_at is not None:
+            prov["resumed_at_batch"] = self._resumed_at
+        if self._earlier:
+            prov["earlier"] = self._earlier
+        res.provenance = prov
 
     def save_checkpoint(self, res: RunResult, state: dict[str, Any]) -> None:
         """Write the partial record ``res`` and the checkpoint ``state``."""
         if self.base is None:
             return
+        self._stamp(res)
         if not self._keep_complete:
             save_result(res, self.base)
         save_checkpoint(self.base, state)
@@ -600,6 +645,7 @@ class RunSlot:
         """Write the complete record and drop the checkpoint."""
         if self.base is None:
             return
+        self._stamp(res)
         save_result(res, self.base)
         remove_checkpoint(self.base)
 

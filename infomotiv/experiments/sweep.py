@@ -18,6 +18,12 @@ is 9 runs. (Where the folder already holds one-IRF gamma = 0 records of an
 earlier sweep, those are kept and loaded instead.) Each sweep writes the manifest ``out/sweep.json``
 (:func:`.store.write_manifest`).
 
+With ``progress`` the sweep says what it will do before the first run
+(``45 runs: 8 complete (loaded), 2 resumed from checkpoints at batches 400,
+1200, 35 to compute``) and its bar starts at the loaded count. Interrupted
+(Ctrl-C), it removes the locks of its runs that its worker processes held and
+says how to resume (run the same command again).
+
 A run that raises does not take the sweep down: it is reported as one error
 line, the other runs go on, and the sweep then raises :class:`SweepError`
 naming every failed run (its checkpoint, if any, is kept: rerunning the sweep
@@ -28,6 +34,10 @@ from __future__ import annotations
 
 import itertools
 import json
+import os
+import socket
+import sys
+import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,7 +45,7 @@ from typing import Any
 
 from .. import tasks
 from . import engines as engines_mod
-from . import store
+from . import provenance, store
 from .run import RUN_OPTIONS, RunResult, run, run_config
 from .store import run_id
 
@@ -185,9 +195,13 @@ class SweepError(RuntimeError):
 
 def _run_one(kwargs: dict[str, Any]) -> RunResult | RunFailed | None:
     """One run; None if another process holds its lock (``wait=False``); RunFailed if
-    it raised (so that one bad run does not take the sweep's other runs down)."""
+    it raised (so that one bad run does not take the sweep's other runs down).
+    ``kwargs["_call"]``: the sweep's command line, for the record's provenance."""
+    kwargs = dict(kwargs)
+    call = kwargs.pop("_call", None)
     try:
-        return run(**kwargs)
+        with provenance.calling(call):
+            return run(**kwargs)
     except store.RunLocked:
         return None
     except Exception as exc:
@@ -261,6 +275,15 @@ def sweep(
     Path(out).mkdir(parents=True, exist_ok=True)
     store.clean_temp(out)
     store.write_manifest(out, manifest_axes, fixed, source)
+    canon = _canonical(items)
+    bases = [Path(out) / run_id(c) for c in canon]
+    state = [_state_of(b, c) for b, c in zip(bases, canon, strict=True)]
+    preloaded = {i for i, st in enumerate(state) if st == "complete"}
+    call = provenance.this_call("infomotiv.experiments.sweep")
+    for c in items:
+        c["_call"] = call
+    if progress:
+        print(plan_line(state), file=sys.stderr, flush=True)
     results: list[RunResult | None] = [None] * len(items)
     failures: dict[int, RunFailed] = {}
 
@@ -278,26 +301,126 @@ def sweep(
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(items), desc=f"sweep {Path(out).name}", unit="run")
+        bar = tqdm(total=len(items), initial=len(preloaded), desc=f"sweep {Path(out).name}",
+                   unit="run")  # fmt: skip
     try:
         # first pass: skip the runs another sweep is computing; then wait for those
         first = [{**c, "wait": False} for c in items]
         for i, res in eng.map_unordered(_run_one, first):
-            if take(i, res) and bar is not None:
+            if take(i, res) and bar is not None and i not in preloaded:
                 bar.update(1)
         later = [i for i, r in enumerate(results) if r is None and i not in failures]
         if later:
             waiting = [{**items[i], "wait": True} for i in later]
             for j, res in eng.map_unordered(_run_one, waiting):
                 take(later[j], res)
-                if bar is not None:
+                if bar is not None and later[j] not in preloaded:
                     bar.update(1)
+    except KeyboardInterrupt:
+        if bar is not None:
+            bar.close()
+            bar = None
+        removed = release_locks(bases)
+        done = sum(r is not None and r.complete for r in results)
+        print(f"interrupted: {done} of {len(items)} runs complete in {out}, {removed} locks "
+              f"of this sweep removed; to resume, run the same command again "
+              f"({call['command']}): complete runs are loaded, the others continue from "
+              "their checkpoints", file=sys.stderr, flush=True)  # fmt: skip
+        raise
     finally:
         if bar is not None:
             bar.close()
     if failures:
         raise SweepError([failures[i] for i in sorted(failures)], len(items), out)
     return [r for r in results if r is not None]
+
+
+def _canonical(items: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """``run_config`` of each item; runs that differ only in their seed share one
+    call (checked on each group's first two: the seed enters as ``seed`` alone)."""
+    out: list[dict[str, Any]] = []
+    groups: dict[str, tuple[dict[str, Any], bool]] = {}
+    for c in items:
+        key = _canon({k: v for k, v in c.items() if k not in ("seed", "_call", *RUN_OPTIONS)})
+        if key in groups and groups[key][1] and isinstance(c.get("seed"), int):
+            out.append({**groups[key][0], "seed": c["seed"]})
+            continue
+        cfg = run_config(**c)
+        if key in groups:
+            first = groups[key][0]
+            groups[key] = (first, first == {**cfg, "seed": first.get("seed")})
+        else:
+            groups[key] = (cfg, False)
+        out.append(cfg)
+    return out
+
+
+def _state_of(base: Path, config: Mapping[str, Any]) -> str | int:
+    """A run's state: "complete", the batch of its checkpoint (an int) or "new",
+    from the JSON files alone (the run reads the npz when it loads them)."""
+    try:
+        meta = json.loads(base.with_name(base.name + ".json").read_text())
+        if meta.get("complete") and meta.get("config") == store.jsonable(config):
+            return "complete"
+    except (OSError, ValueError, AttributeError):
+        pass
+    try:
+        ckpt = json.loads(base.with_name(base.name + ".ckpt.json").read_text())
+        done = ckpt["state"]["done"]
+        if isinstance(done, int):
+            return done
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    return "new"
+
+
+def plan_line(states: Sequence[str | int]) -> str:
+    """``45 runs: 8 complete (loaded), 2 resumed from checkpoints at batches 400,
+    1200, 35 to compute``."""
+    n = len(states)
+    loaded = sum(s == "complete" for s in states)
+    resumed = sorted(s for s in states if isinstance(s, int))
+    parts = [f"{loaded} complete (loaded)"]
+    if resumed:
+        at = ", ".join(map(str, resumed[:8])) + (", ..." if len(resumed) > 8 else "")
+        one = len(resumed) == 1
+        parts.append(f"{len(resumed)} resumed from checkpoint{'' if one else 's'} at "
+                     f"batch{'' if one else 'es'} {at}")  # fmt: skip
+    parts.append(f"{n - loaded - len(resumed)} to compute")
+    return f"{n} run{'' if n == 1 else 's'}: " + ", ".join(parts)
+
+
+def _parent_of(pid: int) -> int | None:
+    try:  # Linux: the 4th field of /proc/PID/stat, after the parenthesised name
+        return int(Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[1])
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def release_locks(bases: Sequence[Path], wait: float = 5.0) -> int:
+    """Remove the locks of ``bases`` that this process or its workers held (on this
+    host: the holder is this process, a child of it, or gone), waiting up to
+    ``wait`` seconds for workers to exit; another live process's locks stay.
+    Returns how many were removed."""
+    me, host, deadline = os.getpid(), socket.gethostname(), time.monotonic() + wait
+    removed = 0
+    for base in bases:
+        lock = store.RunLock(base)
+        info = lock.holder()
+        if not info or info.get("host") != host or not isinstance(info.get("pid"), int):
+            continue
+        pid = info["pid"]
+        if pid != me and store._pid_alive(pid):
+            if _parent_of(pid) != me:
+                continue  # another sweep's
+            while store._pid_alive(pid) and time.monotonic() < deadline:
+                time.sleep(0.05)
+            if store._pid_alive(pid):
+                continue
+        if lock.holder() == info:
+            lock.path.unlink(missing_ok=True)
+            removed += 1
+    return removed
 
 
 def _engine(
