@@ -36,10 +36,12 @@ Run:  python benchmarks/bench_optimisers.py [--seeds 3] [--no-cartpole] [--out r
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import os
 import platform
 import statistics
+import sys
 import time
 from collections.abc import Callable
 
@@ -150,7 +152,7 @@ def pgpe_clipup(pairs: int, lr: float) -> Callable[..., AskTell]:
 def learners_for(pairs: int, lr: float) -> dict[str, Callable[..., AskTell]]:
     """The compared learners; the ClipUp PGPEs with ``pairs`` pairs and step ``lr``
     (10 / 0.05 on the test functions, 2 / 0.1 on the cart-pole)."""
-    return {
+    out = {
         "infomotiv pgpe (paper)": infomotiv_learner("pgpe"),
         "infomotiv pgpe-clipup": pgpe_clipup(pairs, lr),
         "evotorch PGPE (clipup, centered)": evotorch_pgpe(pairs, lr),
@@ -158,6 +160,17 @@ def learners_for(pairs: int, lr: float) -> dict[str, Callable[..., AskTell]]:
         "infomotiv cma (diagonal)": infomotiv_learner("cma", diagonal=True),
         "pycma direct": pycma_direct,
     }
+    for peer, modules, install in PEERS:  # a missing optional peer is skipped, as elsewhere
+        missing = [m for m in modules if importlib.util.find_spec(m) is None]
+        if missing:
+            print(f"{', '.join(missing)} not installed: skipping {peer} (pip install {install})",
+                  file=sys.stderr)  # fmt: skip
+            out.pop(peer)
+    return out
+
+
+#: optional peers: (learner name, modules it needs, what to install)
+PEERS = [("evotorch PGPE (clipup, centered)", ("torch", "evotorch"), "evotorch")]
 
 
 def minimise(make: Callable[..., AskTell], f, x0, sigma0, budget: int, seed: int) -> dict:

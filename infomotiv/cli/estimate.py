@@ -60,6 +60,11 @@ def load_trace(path: str | Path, key: str | None = None) -> np.ndarray:
     if path.is_dir():
         raise ValueError(f"{path} is a directory, not a trace file")
     suffix = path.suffix.lower()
+    if key is not None and suffix != ".npz":
+        raise ValueError(
+            f"--key {key!r} names an array inside an .npz file; {path.name} is not one "
+            "(it holds one array): drop --key"
+        )
     try:
         if suffix == ".npy":
             _check_npy_magic(path)
@@ -126,6 +131,9 @@ def _load_text(path: Path, delimiter: str | None) -> np.ndarray:
                     raise
                 data = np.loadtxt(path, delimiter=delimiter, ndmin=1, skiprows=1)
         except ValueError as exc:
+            bad = _first_bad_line(path, delimiter)
+            if bad:
+                raise ValueError(f"{path}: {bad}") from None
             m = re.search(r"changed from (\d+) to (\d+) at row (\d+)", str(exc))
             if m:
                 raise ValueError(
@@ -136,6 +144,44 @@ def _load_text(path: Path, delimiter: str | None) -> np.ndarray:
     if data.size == 0:
         raise ValueError(f"{path} is empty: it holds no numbers")
     return data
+
+
+def _first_bad_line(path: Path, delimiter: str | None) -> str | None:
+    """Where a text table goes wrong, counted in the file's own lines (numpy counts
+    rows after a skipped header): the first field that is no number, or the first
+    line whose column count differs. The first line may be a header."""
+    width, data_row, first = None, 0, True
+    for number, line in enumerate(path.read_text(errors="replace").splitlines(), start=1):
+        text = line.split("#", 1)[0].strip()
+        if not text:
+            continue
+        fields = [f.strip() for f in (text.split(delimiter) if delimiter else text.split())]
+        try:
+            [float(f) for f in fields]
+        except ValueError:
+            if first:  # a header
+                first = False
+                continue
+            col, field = next((i, f) for i, f in enumerate(fields, 1) if not _is_number(f))
+            row = data_row + 1
+            return f"line {number} (data row {row}): {field!r} in column {col} is no number"
+        first = False
+        data_row += 1
+        if width is None:
+            width = len(fields)
+        elif len(fields) != width:
+            return (f"line {number} (data row {data_row}) has {len(fields)} column(s) where "
+                    f"the rows before have {width}; every row needs the same number of "
+                    "columns")  # fmt: skip
+    return None
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def _columns(arr: np.ndarray, measure: str, x_cols, y_cols, z_cols):
@@ -149,6 +195,10 @@ def _columns(arr: np.ndarray, measure: str, x_cols, y_cols, z_cols):
             )
             raise ValueError(f"--measure {measure} needs {need}")
         xc, yc = [0], [1]
+        what = "the source is column 0, the target column 1" if measure == "te" else (
+            "X is column 0, Y column 1")  # fmt: skip
+        warnings.warn(f"--measure {measure} without --x-cols/--y-cols on a two-column trace: "
+                      f"{what}", stacklevel=2)  # fmt: skip
     if measure == "cmi" and zc is None:
         raise ValueError("--measure cmi needs --x-cols, --y-cols and --z-cols")
     for c in xc + yc + (zc or []):

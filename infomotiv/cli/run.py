@@ -29,7 +29,8 @@ __all__ = ["run_command"]
     show_default=True,
     help="Intrinsic reward: one-step predictive information, entropy, or none.",
 )
-@click.option("--gamma", type=float, default=0.0, show_default=True, help="IRF weight gamma.")
+@click.option("--gamma", type=click.FloatRange(min=0.0), default=0.0, show_default=True,
+              help="IRF weight gamma (>= 0).")  # fmt: skip
 @click.option("--batches", type=int, default=None, help="Learning batches (default: the paper's).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the run.")
 @click.option(

@@ -42,7 +42,8 @@ def _is_file(source: str) -> bool:
     default=("pi", "entropy"), show_default=True, help="Intrinsic reward (repeatable).",
 )  # fmt: skip
 @click.option(
-    "--gamma", "gammas", type=float, multiple=True, default=GAMMAS, show_default=True,
+    "--gamma", "gammas", type=click.FloatRange(min=0.0), multiple=True, default=GAMMAS,
+    show_default=True,
     help="IRF weight gamma (repeatable); the default is the paper's grid, 0 to 5 %.",
 )  # fmt: skip
 @click.option(

@@ -18,6 +18,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..estimators.base import Estimator
+from ._common import get_params
 from ._common import raises as _raises
 
 __all__ = ["check_estimator", "estimator_checks", "ESTIMATOR_CHECKS"]
@@ -47,7 +48,7 @@ def _series(n: int = 600, seed: int = 1, d: int = 1) -> np.ndarray:
 def check_is_estimator(make: Factory) -> None:
     est = make()
     assert isinstance(est, Estimator), f"{est!r} does not derive from Estimator"
-    params = est.get_params()
+    params = get_params(est)
     assert isinstance(params, dict)
     clone = type(est)(**params)
     assert clone.get_params() == params, "get_params() does not round-trip"
@@ -108,7 +109,7 @@ def check_units(make: Factory) -> None:
     d = _d(est)
     if getattr(est, "normalise", False):
         return
-    params = est.get_params()
+    params = get_params(est)
     if "base" not in params:
         return
     s = _series(d=d)

@@ -19,6 +19,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..learners.base import Learner
+from ._common import get_params
 from ._common import raises as _raises
 
 __all__ = ["check_learner", "learner_checks", "LEARNER_CHECKS"]
@@ -43,7 +44,7 @@ def _run(opt: Learner, batches: int) -> list[np.ndarray]:
 def check_is_learner(make: Factory) -> None:
     opt = make()
     assert isinstance(opt, Learner), f"{opt!r} does not derive from Learner"
-    params = opt.get_params()
+    params = get_params(opt)
     assert isinstance(params, dict)
     clone = type(opt)(**params)
     assert np.array_equal(clone.ask(), make().ask()), "get_params() does not round-trip"
