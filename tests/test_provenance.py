@@ -77,6 +77,16 @@ def test_the_git_commit_of_a_checkout():
     assert state == {"commit": head, "dirty": dirty, "from": "checkout"}
 
 
+def test_an_installed_package_reads_its_build_stamp(tmp_path):
+    package = tmp_path / "site-packages" / "infomotiv"
+    package.mkdir(parents=True)
+    assert provenance.git_state(package) is None  # built outside git: no stamp
+    other = tmp_path / "b" / "infomotiv"
+    other.mkdir(parents=True)
+    (other / "_build.json").write_text('{"commit": "abc123", "dirty": true}')
+    assert provenance.git_state(other) == {"commit": "abc123", "dirty": True, "from": "build"}
+
+
 def test_a_cli_run_states_its_command_line(tmp_path):
     res = subprocess.run(
         [str(Path(sys.executable).parent / "infomotiv"), "run", "cartpole-swingup",
@@ -207,3 +217,23 @@ def test_release_locks_leaves_another_process_alone(tmp_path):
     gone = _lock(tmp_path / "c", _dead_pid())
     assert release_locks([tmp_path / n for n in "abc"], wait=0.1) == 2
     assert not mine.exists() and foreign.exists() and not gone.exists()
+
+
+@pytest.mark.slow
+def test_a_wheel_built_from_a_checkout_carries_its_commit(tmp_path):
+    """``pip install .`` of a checkout: the installed package has no .git, so the
+    build stamps the commit (setup.py) for the records' provenance."""
+    import zipfile
+
+    if not (ROOT / ".git").exists():
+        pytest.skip("not a git checkout")
+    res = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w",
+                          str(tmp_path), str(ROOT)], capture_output=True, text=True,
+                         timeout=600)  # fmt: skip
+    assert res.returncode == 0, res.stderr[-2000:]
+    (wheel,) = tmp_path.glob("infomotiv-*.whl")
+    with zipfile.ZipFile(wheel) as z:
+        stamp = json.loads(z.read("infomotiv/_build.json"))
+    head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True,
+                          text=True, check=True).stdout.strip()  # fmt: skip
+    assert stamp["commit"] == head and isinstance(stamp["dirty"], bool)

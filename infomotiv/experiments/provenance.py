@@ -123,11 +123,12 @@ def _git(root: Path, *args: str) -> str | None:
     return out.stdout if out.returncode == 0 else None
 
 
-@functools.lru_cache(maxsize=1)
-def git_state() -> dict[str, Any] | None:
-    """``{"commit": sha, "dirty": bool}`` of the checkout infomotiv is imported
-    from, else of the one it was built from (``_build.json``), else None."""
-    package = Path(__file__).resolve().parents[1]
+@functools.lru_cache(maxsize=4)
+def git_state(package: Path | None = None) -> dict[str, Any] | None:
+    """``{"commit": sha, "dirty": bool, "from": ...}`` of the git checkout the
+    package (default: infomotiv) is imported from (``"checkout"``), else of the
+    one it was built from (``"build"``: ``_build.json``), else None."""
+    package = Path(__file__).resolve().parents[1] if package is None else Path(package)
     root = package.parent
     if (root / ".git").exists() and (root / "pyproject.toml").exists():
         commit = _git(root, "rev-parse", "HEAD")
