@@ -17,6 +17,8 @@ source of every module that uses numba::
 
 A changed kernel, a changed callee or a reinstall of changed source gets a new
 folder (and one recompilation); an unchanged one finds its kernels compiled.
+(Kernels take everything else as arguments or from other numba modules: a
+constant a kernel read from a module without numba would escape the hash.)
 ``NUMBA_CACHE_DIR`` set by the user is left as it is; ``INFOMOTIV_CACHE_DIR``
 moves the root (default: ``$XDG_CACHE_HOME`` or ``~/.cache`` on Linux,
 ``~/Library/Caches`` on macOS, ``%LOCALAPPDATA%`` on Windows). numba's
@@ -53,10 +55,13 @@ def cache_root() -> Path:
 
 def numba_source_hash(package_dir: str | os.PathLike[str]) -> str:
     """SHA-256 (first 16 hex digits) of the relative paths and contents of the
-    ``.py`` files under ``package_dir`` that use numba, in sorted order."""
+    ``.py`` files under ``package_dir`` that use numba, in sorted order (not
+    of ``package_dir/_cache.py``, this module)."""
     root = Path(package_dir)
     h = hashlib.sha256()
     for path in sorted(root.rglob("*.py")):
+        if path.parent == root and path.name == "_cache.py":
+            continue  # this module names numba but compiles nothing
         data = path.read_bytes()
         if any(m in data for m in _NUMBA_MARKERS):
             h.update(path.relative_to(root).as_posix().encode() + b"\0")
