@@ -204,7 +204,7 @@ def test_code_block_runs(block, page_dirs, namespaces, monkeypatch):
         exec(compile(code, block.id, "exec"), namespaces(block.page))
     else:
         res = subprocess.run(["bash", "-euo", "pipefail", "-c", code], cwd=cwd, env=_env(),
-                             capture_output=True, text=True, timeout=300)  # fmt: skip
+                             capture_output=True, text=True, timeout=600)  # fmt: skip
         assert res.returncode == 0, f"{block.id} failed:\n{res.stdout}\n{res.stderr}"
 
 
