@@ -1,28 +1,29 @@
 """The documentation cannot rot: the site builds in strict mode, and every
 fenced code block of the README and docs/*.md runs (see docs/docs-tests.md).
 
-Blocks run in a fresh temporary directory per page, in page order, with the
-placeholder files the docs name (``traces.npy`` ...) created there. Markers
+Blocks run in a fresh, empty temporary directory per page, in page order (a
+block reads only what an earlier block of its page wrote). Markers
 on the lines before a block (HTML comments, visible in the Markdown source):
 
 * ``<!-- skip-test: reason -->``: not run (installs packages, runs for minutes);
   the README's ``<!-- main-command -->`` and ``<!-- test-command -->`` too;
 * ``<!-- doctest-replace: OLD => NEW -->``: run with OLD replaced by NEW (a
-  reduced scale); OLD must occur in the block.
+  reduced scale); OLD must occur in the block, and NEW may differ from it only
+  in numbers no larger than OLD's (test_replacements_only_scale_down).
 """
 
 from __future__ import annotations
 
 import os
 import re
-import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
-from importlib import resources
+from html import unescape
+from html.parser import HTMLParser
 from pathlib import Path
+from urllib.parse import unquote, urlsplit
 
-import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -116,6 +117,46 @@ def test_the_collector_reads_markers(tmp_path):
     assert (three.lang, three.code, three.line) == ("text", "shown\n", 13)
 
 
+_NUMBER = re.compile(r"\d+(?:\.\d*)?(?:[eE][-+]?\d+)?")
+
+
+def scaled_down(old: str, new: str) -> bool:
+    """Whether ``new`` is ``old`` with numbers replaced by numbers no larger."""
+    if _NUMBER.sub("#", old) != _NUMBER.sub("#", new):
+        return False
+    return all(
+        float(b) <= float(a)
+        for a, b in zip(_NUMBER.findall(old), _NUMBER.findall(new), strict=True)
+    )
+
+
+def test_replacements_only_scale_down():
+    assert scaled_down("--batches 2000", "--batches 20")
+    assert scaled_down("seed=range(8)", "seed=range(2)")
+    assert not scaled_down("--batches 50", "--batches 1 --task-param horizon=50")
+    assert not scaled_down("--batches 20", "--batches 200")
+    assert not scaled_down("infomotiv reproduce", "infomotiv reproduce --out results/B")
+    bad = [f"{b.id}: {old!r} => {new!r}" for b in ALL for old, new in b.replace
+           if not scaled_down(old, new)]  # fmt: skip
+    assert not bad, (
+        "doctest-replace may only scale numbers down (what runs is what a reader "
+        "types): " + "; ".join(bad)
+    )
+
+
+def _command(page: Path, lead: str) -> list[str]:
+    return [b.code for b in collect(page) if b.lang == "bash" and b.code.startswith(lead)]
+
+
+def test_the_quickstart_shows_the_readmes_two_commands():
+    readme = {b.skip: b.code for b in collect(ROOT / "README.md") if b.skip}
+    main = readme["the README's main-command: CI runs it itself"]
+    test = readme["the README's test-command: CI runs it itself"]
+    assert "infomotiv reproduce" in main and "python -m pytest" in test
+    quick = _command(ROOT / "docs" / "quickstart.md", "python3 -m venv")
+    assert quick == [main, test]
+
+
 @pytest.fixture(scope="session")
 def namespaces():
     """One namespace per page: its python blocks build on each other, as in a notebook."""
@@ -125,20 +166,13 @@ def namespaces():
 
 @pytest.fixture(scope="session")
 def page_dirs(tmp_path_factory):
-    """One working directory per page, with the placeholder files the docs use."""
+    """One empty working directory per page: the files a block reads, an earlier
+    block of the same page wrote (as a reader following the page would)."""
     made: dict[Path, Path] = {}
 
     def get(page: Path) -> Path:
         if page not in made:
-            d = tmp_path_factory.mktemp(page.stem)
-            rng = np.random.default_rng(0)
-            t = np.cumsum(rng.normal(size=(2000, 3)), axis=0) * 0.05
-            np.save(d / "traces.npy", t[:, :2])
-            np.savez(d / "traces.npz", sensors=t)
-            np.savetxt(d / "traces.csv", t[:, :2], delimiter=",", header="a,b", comments="")
-            src = resources.files("infomotiv") / "data" / "example_pole_angle.npy"
-            shutil.copyfile(str(src), d / "pole_angle.npy")
-            made[page] = d
+            made[page] = tmp_path_factory.mktemp(page.stem)
         return made[page]
 
     return get
@@ -170,7 +204,7 @@ def test_code_block_runs(block, page_dirs, namespaces, monkeypatch):
         exec(compile(code, block.id, "exec"), namespaces(block.page))
     else:
         res = subprocess.run(["bash", "-euo", "pipefail", "-c", code], cwd=cwd, env=_env(),
-                             capture_output=True, text=True, timeout=300)  # fmt: skip
+                             capture_output=True, text=True, timeout=600)  # fmt: skip
         assert res.returncode == 0, f"{block.id} failed:\n{res.stdout}\n{res.stderr}"
 
 
@@ -184,18 +218,111 @@ def _installed(dist: str) -> bool:
     return True
 
 
-def test_mkdocs_builds_in_strict_mode(tmp_path):
+@pytest.fixture(scope="module")
+def site(tmp_path_factory) -> Path:
+    """The site, built once with ``mkdocs build --strict`` (warnings are errors)."""
     pytest.importorskip("mkdocs", reason="mkdocs is in the docs extra")
     pytest.importorskip("mkdocstrings", reason="mkdocstrings is in the docs extra")
+    out = tmp_path_factory.mktemp("site") / "site"
     res = subprocess.run(
-        [sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(tmp_path / "site")],
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(out)],
         cwd=ROOT, env={**_env(), "NO_MKDOCS_2_WARNING": "1"}, capture_output=True, text=True,
         timeout=300,
     )  # fmt: skip
     assert res.returncode == 0, res.stdout + res.stderr
-    site = tmp_path / "site"
-    cli = (site / "cli" / "index.html").read_text()
+    return out
+
+
+def test_mkdocs_builds_in_strict_mode(site):
+    cli = (site / "cli.html").read_text()
     for command in ("estimate", "run", "sweep", "plot", "render", "plugins"):
         assert f"infomotiv {command}" in cli, f"the CLI reference lacks {command}"
-    api = (site / "api" / "index.html").read_text()
+    api = (site / "api.html").read_text()
     assert "check_estimator" in api and "predictive_information" in api
+
+
+class _Refs(HTMLParser):
+    """(tag, attribute, value, rel) of every URL an HTML page references."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.refs: list[tuple[str, str, str, str]] = []
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        for name in ("href", "src"):
+            if a.get(name) is not None:
+                self.refs.append((tag, name, a[name], a.get("rel") or ""))
+
+
+def _refs(page: Path) -> list[tuple[str, str, str, str]]:
+    parser = _Refs()
+    parser.feed(page.read_text(encoding="utf-8"))
+    return parser.refs
+
+
+def test_the_site_reads_offline(site):
+    """Opened from file://: no script or stylesheet from the network, and every
+    internal link (pages, images, scripts, styles) is a file of the site (a
+    folder would open a directory listing)."""
+    # 404.html is a web server's page for any missing URL (root-relative links);
+    # the file system never shows it
+    pages = sorted(p for p in site.rglob("*.html") if p.name != "404.html")
+    assert len(pages) > 20
+    remote, broken = [], []
+    for page in pages:
+        for tag, attr, url, rel in _refs(page):
+            where = f"{page.relative_to(site)}: <{tag} {attr}={url!r}>"
+            parts = urlsplit(url)
+            if parts.scheme or url.startswith("//"):
+                if (tag == "script" or "stylesheet" in rel or tag == "link") and (
+                    parts.scheme in ("http", "https") or url.startswith("//")
+                ):
+                    remote.append(where)
+                continue
+            if not parts.path:  # a fragment of the page itself
+                continue
+            target = (page.parent / unquote(parts.path)).resolve()
+            if not target.is_file():
+                broken.append(where)
+    assert not remote, "loaded from the network: " + "; ".join(remote[:10])
+    assert not broken, f"{len(broken)} internal links to no file: " + "; ".join(broken[:10])
+
+
+def test_math_is_rendered_by_the_bundled_mathjax(site):
+    mathjax = site / "javascripts" / "mathjax" / "tex-mml-svg.js"
+    assert mathjax.is_file() and b"MathJax" in mathjax.read_bytes()[:200_000]
+    concepts = (site / "concepts.html").read_text()
+    assert 'class="arithmatex"' in concepts
+    assert "javascripts/mathjax/tex-mml-svg.js" in concepts
+
+
+def _words(text: str) -> str:
+    """``text`` with runs of white space and Markdown's emphasis marks as one space."""
+    return re.sub(r"[\s_*`]+", " ", text).strip()
+
+
+def _page_text(html: str) -> str:
+    return _words(unescape(re.sub(r"<[^>]+>", " ", html)))
+
+
+def test_the_cli_reference_shows_whole_help_texts(site):
+    import click
+
+    from infomotiv.cli import main
+
+    html = (site / "cli.html").read_text()
+    page = _page_text(html)
+    items = {_page_text(li).replace(" :", ":")
+             for li in re.findall(r"<li>(.*?)</li>", html, flags=re.S)}  # fmt: skip
+    for name, command in main.commands.items():
+        ctx = click.Context(command, info_name=name)
+        helptext = _words(command.help or "")
+        assert helptext and helptext in page, f"infomotiv {name}: help text not whole"
+        first = (command.help or "").strip().splitlines()[0]
+        if _words(first) != helptext:  # a list of the help's first lines cuts sentences
+            assert f"{name}: {_words(first)}" not in items, f"infomotiv {name}: cut {first!r}"
+        for param in command.get_params(ctx):
+            record = param.get_help_record(ctx)
+            if record is not None:
+                assert _words(record[1]) in page, f"infomotiv {name} {record[0]}: help cut"

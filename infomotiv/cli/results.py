@@ -83,9 +83,15 @@ def results_command(
     gamma > 0 cell's final R_ex against its gamma = 0 cell. Cells with fewer
     than 5 runs are named in a warning on stderr."""
     from .._io import write_text
-    from ..experiments.results import cell_table, small_cells, table_notes, to_json
+    from ..experiments import provenance
+    from ..experiments.results import cell_table, small_cells, sweep_axes, table_notes, to_json
 
-    runs, cells, _ = load_tables(directory, thresholds, smooth, final_window, n_boot, boot_seed)
+    runs, cells, records = load_tables(
+        directory, thresholds, smooth, final_window, n_boot, boot_seed
+    )
+    configs = {rec.run_id: rec.config for rec in records}
+    for line in provenance.folder_warnings(directory, configs, sweep_axes(directory, records)):
+        click.echo(f"warning: {line}", err=True)
     few = small_cells(cells)
     if few is not None:
         click.echo(f"warning: {few}", err=True)
@@ -93,7 +99,11 @@ def results_command(
         table = _flat_runs(runs) if show_runs else _flat_cells(cells)
         write_text(csv_path, table.to_csv(index=False))
     if as_json:
-        click.echo(json.dumps(to_json(runs, cells), indent=1, allow_nan=False))
+        doc = to_json(runs, cells)
+        prov = provenance.read_provenance(directory)
+        for run in doc["runs"]:  # what wrote each record (None: written before it was kept)
+            run["provenance"] = prov.get(run["run_id"])
+        click.echo(json.dumps(doc, indent=1, allow_nan=False))
         return
     if show_runs:
         click.echo(_flat_runs(runs).to_string(index=False))
