@@ -235,3 +235,28 @@ def test_normalised_irf_is_the_plain_sum_over_the_bound():
     norm, _, params = _make_irf("pi", task, None, {"normalise": True}, 1)
     bound = 20 * math.log2(params["bins"] ** 2)  # n log|S_k, S_l|, in bits
     assert norm(gait) == pytest.approx(plain(gait) / bound, rel=1e-12)
+
+
+def test_episode_bit_identical_to_the_loop_before_the_kernel():
+    """The jitted servo kernel (issue 20) changes no bit of an episode.
+
+    tests/data/locomotion_reference.npz holds R_ex, final torso xy and the
+    sensor trace of episodes (T = 250, start_noise 0.05, seeds 3, 4) computed
+    by main's code at a5df18c, whose servo law ran in numpy before every
+    physics step: written by tests/data/make_hexapod_references.py, run with
+    that checkout's interpreter from outside the repository.
+    """
+    from pathlib import Path
+
+    ref = np.load(Path(__file__).parent / "data" / "locomotion_reference.npz")
+    for layout in ("central", "modular"):
+        task = tasks.get("hexapod-locomotion", horizon=250, layout=layout, start_noise=0.05)
+        thetas = ref[f"{layout}_theta"]
+        seeds = [3 + i for i in range(len(thetas))]
+        eps = [task.evaluate(th, seed=s) for th, s in zip(thetas, seeds, strict=True)]
+        eps_batch = task.evaluate_batch(thetas, seeds, n_jobs=2)
+        for i, (ep, eb) in enumerate(zip(eps, eps_batch, strict=True)):
+            assert ep.r_ex == ref[f"{layout}_r_ex"][i]
+            np.testing.assert_array_equal(ep.sensors, ref[f"{layout}_sensors"][i])
+            np.testing.assert_array_equal(ep.info["xy"], ref[f"{layout}_xy"][i])
+            np.testing.assert_array_equal(eb.sensors, ep.sensors)

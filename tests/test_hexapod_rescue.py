@@ -319,3 +319,23 @@ def test_learned_and_random_gaits_contacts_are_plausible():
         d = _depths(task, theta)
         assert d["foot"] < 0.01
         assert d["trunk"] < 0.01
+
+
+def test_source_physics_bit_identical_to_before():
+    """physics="source" (the default) is the model before issue 20, bit for bit.
+
+    tests/data/rescue_source_reference.npz: R_ex, final xy and sensor traces
+    (h = 0 and 0.2, T = 200, two N(0, 2^2) controllers, noise seeds 5, 6) by
+    main's code at a5df18c (tests/data/make_hexapod_references.py, run with
+    that checkout's interpreter)."""
+    from pathlib import Path
+
+    ref = np.load(Path(__file__).parent / "data" / "rescue_source_reference.npz")
+    for h, key in ((0.0, "h0"), (0.2, "h2")):
+        for physics in ({}, {"physics": "source"}):
+            task = tasks.get("hexapod-rescue", wall_height=h, horizon=200, **physics)
+            for i, theta in enumerate(ref[f"{key}_theta"]):
+                ep = task.evaluate(theta, seed=5 + i)
+                assert ep.r_ex == ref[f"{key}_r_ex"][i]
+                np.testing.assert_array_equal(ep.sensors, ref[f"{key}_sensors"][i])
+                np.testing.assert_array_equal(ep.info["xy"], ref[f"{key}_xy"][i])

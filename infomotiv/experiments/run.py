@@ -384,7 +384,8 @@ def _setup(
         "estimator_params": estimator_params, "combiner": combiner, "combiner_params": cp,
         "gamma": gamma, "batches": batches, "seed": seed,
     }  # fmt: skip
-    config = store.jsonable(config)
+    # parameters a component added later are recorded only away from their default
+    config = store.canonical_config(store.jsonable(config))
     return the_task, opt, comb, irf_names, irf_fns, config
 
 

@@ -36,6 +36,7 @@ from .._io import save_npz, temp_target, write_json
 
 __all__ = [
     "RunResult", "DamagedRecord", "RunLocked", "RunLock", "RunSlot", "run_id", "jsonable",
+    "canonical_config",
     "save_result", "load_result", "load_complete", "load_records", "save_checkpoint",
     "load_checkpoint", "remove_checkpoint", "clean_temp", "write_manifest", "read_manifest",
     "warn_damaged", "tidy_complete", "run_files", "ARRAYS",
@@ -138,13 +139,66 @@ def jsonable(value: Any) -> Any:
     return repr(value)
 
 
+#: (name key, parameters key) of the config's components, and the registry of each
+_COMPONENTS = (
+    ("task", "task_params", "tasks"),
+    ("learner", "learner_params", "learners"),
+    ("estimator", "estimator_params", "estimators"),
+    ("combiner", "combiner_params", "combiners"),
+)
+
+
+def _added_params(kind: str, name: Any) -> dict[str, Any]:
+    """``added_params`` of the registered component ``name`` ({} if none or unknown)."""
+    if not isinstance(name, str):
+        return {}
+    import importlib
+
+    registry = importlib.import_module(f"infomotiv.{kind}").registry
+    if name not in registry:
+        return {}  # a plugin that is not installed: nothing to leave out
+    try:
+        factory = registry.factory(name)
+    except ImportError:  # PluginLoadError: reported where the component is made
+        return {}
+    added = getattr(factory, "added_params", None)
+    return dict(added) if isinstance(added, Mapping) else {}
+
+
+def canonical_config(config: dict[str, Any]) -> dict[str, Any]:
+    """``config`` less the parameters its components added later, where at their default.
+
+    A component (a task, learner, estimator or combiner class) may declare
+    ``added_params`` = {name: default}: parameters it gained after records were
+    written, whose default reproduces the earlier behaviour bit for bit (e.g.
+    ``HexapodRescue.added_params = {"physics": "source"}``). At that default
+    such a parameter is left out of the recorded config, of the comparison with
+    a stored record and of :func:`run_id`'s hash, so every configuration that
+    existed before keeps its run id and finds its records; at any other value
+    it is kept (a different run). Returns a new dict; ``config`` is unchanged.
+    """
+    out = dict(config)
+    for name_key, params_key, kind in _COMPONENTS:
+        params = out.get(params_key)
+        if not isinstance(params, Mapping) or not params:
+            continue
+        added = _added_params(kind, out.get(name_key))
+        drop = [k for k, v in added.items() if k in params and jsonable(params[k]) == jsonable(v)]
+        if drop:
+            out[params_key] = {k: v for k, v in params.items() if k not in drop}
+    return out
+
+
 def run_id(config: dict[str, Any]) -> str:
     """A readable, content-addressed name of a run configuration.
 
     ``<task>-<irf>-gamma<g>-seed<s>-<sha256 of the canonical config, 10 hex>``;
-    a run logging several IRFs has them joined by "+" (``entropy+pi``).
+    a run logging several IRFs has them joined by "+" (``entropy+pi``). The
+    hash is of :func:`canonical_config` (parameters added to a component later
+    count only away from their default), so ids of earlier configurations
+    never change.
     """
-    canon = json.dumps(jsonable(config), sort_keys=True, separators=(",", ":"))
+    canon = json.dumps(jsonable(canonical_config(config)), sort_keys=True, separators=(",", ":"))
     digest = hashlib.sha256(canon.encode()).hexdigest()[:10]
     irf = config.get("irf") or "none"
     if isinstance(irf, (list, tuple)):
@@ -269,7 +323,8 @@ def load_complete(base: str | Path, config: dict[str, Any]) -> RunResult | None:
     except DamagedRecord as exc:
         warn_damaged(exc, "the run is redone")
         return None
-    return res if res.complete and res.config == config else None
+    same = canonical_config(res.config) == canonical_config(config)
+    return res if res.complete and same else None
 
 
 def load_records(out: str | Path, *, complete_only: bool = True) -> list[RunResult]:
@@ -376,7 +431,9 @@ def load_checkpoint(base: str | Path, config: dict[str, Any]) -> dict[str, Any] 
     except KeyError as exc:
         warn_damaged(DamagedRecord(f"damaged record {npz.name}: no array {exc}"), "starts afresh")
         return None
-    return state if isinstance(state, dict) and state.get("config") == config else None
+    if not isinstance(state, dict) or not isinstance(state.get("config"), dict):
+        return None
+    return state if canonical_config(state["config"]) == canonical_config(config) else None
 
 
 def remove_checkpoint(base: str | Path) -> None:

@@ -1,9 +1,10 @@
-"""Jitted kernel of the self-rescue hexapod: controller, sensors and LpzRobots' velocity servos.
+"""Jitted kernels of the hexapods: the rescue task's controller, sensors and
+LpzRobots' velocity servos; the locomotion task's YARS servo law and recording.
 
 Plain ``@njit(cache=True)`` functions on contiguous float64 / int64 arrays;
 validation happens in :mod:`infomotiv.tasks.hexapod` before they are called.
 One call per physics step keeps the Python work of an episode to two calls
-(this kernel, ``mj_step``) per physics step.
+(the kernel, ``mj_step``) per physics step.
 """
 
 from __future__ import annotations
@@ -13,10 +14,51 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["rescue_substep"]
+__all__ = ["locomotion_substep", "rescue_substep"]
 
 #: rows of the ``servo`` parameter array of :func:`rescue_substep`
 HALF, GAIN, POWER, DAMP, TARGET, PRE = range(6)
+
+
+@njit(cache=True)
+def locomotion_substep(
+    row: int,
+    qpos: np.ndarray,
+    sensordata: np.ndarray,
+    ctrl: np.ndarray,
+    rec: np.ndarray,
+    qadr: np.ndarray,
+    servo: np.ndarray,
+) -> None:
+    """Record the last physics step into ``rec[row]`` (unless ``row`` < 0), then
+    set the servos' velocities for the next.
+
+    ``rec[row, :n]`` <- the n = ``len(qadr)`` joint angles ``qpos[qadr]``,
+    ``rec[row, n:]`` <- ``sensordata[n:]`` (the touch sensors). ``servo`` packs
+    the set points q* (``servo[:n]``), the speed caps v_max (``servo[n:2n]``)
+    and the gain k = v_max / band (``servo[2n]``); YARS' servo law
+    (``HingeActuator``, docs/hexapod.md) before every physics step::
+
+        ctrl_i = clip(k (q*_i - q_i), -v_max_i, v_max_i)
+
+    evaluated as numpy does it in the plain loop (difference, product, clip),
+    so the episode is bit for bit the same.
+    """
+    n = qadr.shape[0]
+    if row >= 0:
+        for i in range(n):
+            rec[row, i] = qpos[qadr[i]]
+        for j in range(n, rec.shape[1]):
+            rec[row, j] = sensordata[j]
+    k = servo[2 * n]
+    for i in range(n):
+        v = (servo[i] - qpos[qadr[i]]) * k
+        cap = servo[n + i]
+        if v < -cap:
+            v = -cap
+        elif v > cap:
+            v = cap
+        ctrl[i] = v
 
 
 @njit(cache=True)

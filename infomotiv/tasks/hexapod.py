@@ -46,6 +46,7 @@ __all__ = [
     "cpg_matrices",
     "handset_cpg_theta",
     "modular_handset_theta",
+    "rescue_penetration",
 ]
 
 
@@ -584,15 +585,17 @@ class HexapodLocomotion(_HexapodTask):
         z = np.empty(n_a + 12, dtype=np.float64)  # [neurons; joint angles]
         z[:n_a] = a0
         pre = np.empty(n_a, dtype=np.float64)
-        target = np.empty(12, dtype=np.float64)
-        e = np.empty(12, dtype=np.float64)
-        half, mid, gain = self._half, self._mid, self._servo_gain
-        vmax = self._vmax_servo
+        # the kernel's servo parameters: set points q*, speed caps, gain
+        servo = np.empty(25, dtype=np.float64)
+        target = servo[:12]
+        servo[12:24] = self._vmax_servo
+        servo[24] = self._servo_gain
+        half, mid = self._half, self._mid
         qpos, ctrl, sdata = d.qpos, d.ctrl, d.sensordata
         motors = z[n_a - 12 : n_a]
         angles = z[n_a:]
         every = self.controller_every
-        step = mujoco.mj_step
+        step, kernel = mujoco.mj_step, hk.locomotion_substep
         for t in range(T):
             if t % every == 0:
                 # a <- tanh(M [a; q] + b) on the current angles; q* = mid + half a_motor
@@ -602,16 +605,11 @@ class HexapodLocomotion(_HexapodTask):
                 np.tanh(pre, out=z[:n_a])
                 np.multiply(motors, half, out=target)
                 target += mid
-            # YARS servo law before every physics step: v = v_max clip(e / band)
-            np.take(qpos, qadr, out=e)
-            np.subtract(target, e, out=e)
-            e *= gain
-            np.clip(e, -vmax, vmax, out=ctrl)
+            # rec[t - 1] from the last step's state and touch sensors (evaluated
+            # at its start); YARS servo law v = v_max clip(e / band) for this one
+            kernel(t - 1, qpos, sdata, ctrl, rec, qadr, servo)
             step(m, d)
-            row = rec[t]
-            np.take(qpos, qadr, out=row[:12])
-            # touch sensors are evaluated at the start of the physics step
-            row[12:] = sdata[12:]
+        kernel(T - 1, qpos, sdata, ctrl, rec, qadr, servo)  # the last row (ctrl unused)
         self._check_stable(d)
         rec[:, 12:] = rec[:, 12:] > 0.0  # binary foot contact
         return self._finish(d, rec)
@@ -692,6 +690,10 @@ class HexapodRescue(_HexapodTask):
 
     name = "hexapod-rescue"
     n_params = 156
+    #: parameters added after records were written, at the default that
+    #: reproduces them: left out of recorded configs and run ids at that value
+    #: (:func:`infomotiv.experiments.store.canonical_config`)
+    added_params = {"physics": "source"}
     #: the paper's PGPE settings (section "Hexapod self-rescue"); its batch
     #: counts were 5000 / 7000 / 35000 for h = 0 / 0.1 / 0.2 (:attr:`paper_batches`,
     #: None for any other wall height)
@@ -716,10 +718,12 @@ class HexapodRescue(_HexapodTask):
         sensor_noise: float = hm.RESCUE["sensor_noise"],
         big_box: bool = False,
         contacts: str = "ode",
+        physics: str = "source",
     ) -> None:
         if contacts not in hm.RESCUE_CONTACTS:
             raise ValueError(f"contacts must be one of {hm.RESCUE_CONTACTS}, got {contacts!r}")
         self.contacts = contacts
+        self.physics = check_choice(physics, "physics", tuple(hm.RESCUE_PHYSICS))
         self.wall_height = check_real(wall_height, "wall_height", minimum=0.0, maximum=1.0)
         self.trap_radius = check_real(trap_radius, "trap_radius", minimum=1.0, maximum=50.0)
         self.sensor_noise = check_real(sensor_noise, "sensor_noise", minimum=0.0, maximum=1.0)
@@ -727,7 +731,7 @@ class HexapodRescue(_HexapodTask):
             raise TypeError(f"big_box must be True or False, got {big_box!r}")
         self.big_box = bool(big_box)
         c = hm.RESCUE
-        xml = hm.rescue_xml(self.wall_height, self.trap_radius, self.big_box, contacts)
+        xml = hm.rescue_xml(self.wall_height, self.trap_radius, self.big_box, contacts, physics)
         self._build(xml, c["control_dt"], horizon, start_noise)
         self.paper_batches = {0.0: 5000, 0.1: 7000, 0.2: 35000}.get(self.wall_height)
         self.sensor_names = tuple(f"{leg}_{j}" for leg in hm.LEGS for j in ("ud", "fb"))
@@ -792,9 +796,16 @@ class HexapodRescue(_HexapodTask):
         return lfilter([math.sqrt(tau) * self.sensor_noise], [1.0, tau - 1.0], u, axis=0)
 
     def _trajectory(
-        self, theta: np.ndarray, seed: int, m: mujoco.MjModel, d: mujoco.MjData, rec: np.ndarray
+        self,
+        theta: np.ndarray,
+        seed: int,
+        m: mujoco.MjModel,
+        d: mujoco.MjData,
+        rec: np.ndarray,
+        every_step: bool = False,
     ) -> Iterator[None]:
-        """The episode loop: yields after each control step, fills ``rec``."""
+        """The episode loop: yields after each control step (``every_step``:
+        after each physics step), fills ``rec``."""
         qadr = self._qadr
         if self.start_noise > 0:
             rng = np.random.default_rng(seed)
@@ -815,6 +826,8 @@ class HexapodRescue(_HexapodTask):
             kernel(True, t, T, qpos, *args)
             step(m, d)
             for _ in range(nsub - 1):
+                if every_step:
+                    yield
                 kernel(False, t, T, qpos, *args)
                 step(m, d)
             yield
@@ -828,18 +841,58 @@ class HexapodRescue(_HexapodTask):
         self._check_stable(d)
         return self._finish(d, rec)
 
-    def rollout(self, theta: Any, seed: int = 0) -> Iterator[mujoco.MjData]:
+    def rollout(
+        self, theta: Any, seed: int = 0, *, physics_steps: bool = False
+    ) -> Iterator[mujoco.MjData]:
         """The episode of :meth:`evaluate` step by step (same trajectory).
 
         Yields the generator's own MjData after each of the ``horizon``
-        control steps (its model: a copy of :attr:`model` with the servos'
-        current torque bounds).
+        control steps, or with ``physics_steps=True`` after each of the
+        ``horizon * n_substeps`` physics steps (its model: a copy of
+        :attr:`model` with the servos' current torque bounds).
         """
         theta = self.check_theta(theta)
         seed = check_int(seed, "seed", minimum=0)
+        if not isinstance(physics_steps, bool | np.bool_):
+            raise TypeError(f"physics_steps must be True or False, got {physics_steps!r}")
         m = copy.copy(self.model)
         d = mujoco.MjData(m)
         rec = np.empty((self.horizon, 12))
-        for _ in self._trajectory(theta, seed, m, d, rec):
+        for _ in self._trajectory(theta, seed, m, d, rec, bool(physics_steps)):
             yield d
         self._check_stable(d)
+
+
+def rescue_penetration(task: HexapodRescue, theta: Any, seed: int = 0) -> dict[str, float]:
+    """How deep the rescue robot goes into the floor and walls in one episode.
+
+    The episode of :meth:`HexapodRescue.evaluate` (``rollout(...,
+    physics_steps=True)``), with the contacts of the state after every physics
+    step (``mj_fwdPosition``, which leaves the trajectory unchanged); the
+    penetration of a contact is ``-contact.dist``. Returns, in m, the deepest
+    ``"foot"`` (tarsus), ``"trunk"`` and ``"any"`` robot geom contact,
+    ``"deep_share"``: the share of control steps with a foot deeper than
+    1 cm at one of their physics states, and the episode's ``"r_ex"``.
+    """
+    if not isinstance(task, HexapodRescue):
+        raise TypeError(f"task must be a HexapodRescue, got {type(task).__name__}")
+    m = task.model
+    feet = {m.geom(f"{leg}_tarsus").id for leg in hm.LEGS}
+    trunk = m.geom("torso").id
+    out = {"foot": 0.0, "trunk": 0.0, "any": 0.0}
+    deep = np.zeros(task.horizon, dtype=bool)
+    d = None
+    for k, d in enumerate(task.rollout(theta, seed, physics_steps=True)):
+        mujoco.mj_fwdPosition(m, d)  # the rollout's model is a copy: same geometry
+        for c in d.contact[: d.ncon]:
+            depth, g = -float(c.dist), set(c.geom)
+            out["any"] = max(out["any"], depth)
+            if g & feet:
+                out["foot"] = max(out["foot"], depth)
+                if depth > 0.01:
+                    deep[k // task.n_substeps] = True
+            if trunk in g:
+                out["trunk"] = max(out["trunk"], depth)
+    out["deep_share"] = float(deep.mean())
+    out["r_ex"] = task._r_ex(d.qpos[task._root : task._root + 2])
+    return out

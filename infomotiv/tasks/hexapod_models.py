@@ -47,7 +47,10 @@ __all__ = [
     "RESCUE",
     "locomotion_xml",
     "RESCUE_CONTACTS",
+    "RESCUE_PHYSICS",
+    "lpz_surface",
     "ode_contact",
+    "rescue_physics",
     "rescue_xml",
 ]
 
@@ -393,6 +396,44 @@ RESCUE = {
 }
 
 
+def lpz_surface(
+    hardness1: float, elasticity1: float, hardness2: float, elasticity2: float
+) -> tuple[float, float]:
+    """LpzRobots' contact spring kp (N/m) and damper kd (N s/m) of two substances.
+
+    ``osg/substance.cpp`` ``Substance::getSurfaceParams``::
+
+        kp = 100 h1 h2 / (h1 + h2),   kd = 50 ((1 - e1) h2 + (1 - e2) h1) / (h1 + h2)
+    """
+    h1, e1, h2, e2 = hardness1, elasticity1, hardness2, elasticity2
+    return 100 * h1 * h2 / (h1 + h2), 50 * ((1 - e1) * h2 + (1 - e2) * h1) / (h1 + h2)
+
+
+#: the self-rescue task's physics (``HexapodRescue(physics=...)``): changes to
+#: :data:`RESCUE`. "source" is main.cpp's (0.01 s step, rubber(20) on plastic:
+#: 1333 N/m); "fine" a finer step and the robot in LpzRobots' stiffest substance,
+#: ``toMetal`` (hardness 200, elasticity 0.8; the rubber's roughness 3 kept, so the
+#: friction mu = 2.4 is the source's) on the same plastic floor: kp = 3333 N/m,
+#: kd = 22.5 N s/m. Control period, gravity, servos and geometry are the source's.
+RESCUE_PHYSICS = {
+    "source": {},
+    "fine": {
+        "timestep": 0.001,
+        "contact_kp": lpz_surface(200, 0.8, 40, 0.5)[0],
+        "contact_kd": lpz_surface(200, 0.8, 40, 0.5)[1],
+    },
+}
+
+
+def rescue_physics(physics: str = "source") -> dict:
+    """:data:`RESCUE` with the changes of physics ``physics`` (a new dict)."""
+    if physics not in RESCUE_PHYSICS:
+        raise ValueError(
+            f"physics must be one of {', '.join(map(repr, RESCUE_PHYSICS))}, got {physics!r}"
+        )
+    return {**RESCUE, **RESCUE_PHYSICS[physics]}
+
+
 def _tilt(u: np.ndarray, down_angle: float) -> np.ndarray:
     """Unit vector: horizontal direction u pitched down by down_angle."""
     return np.array(
@@ -468,6 +509,7 @@ def rescue_xml(
     trap_radius: float | None = None,
     big_box: bool = False,
     contacts: str = "ode",
+    physics: str = "source",
 ) -> str:
     """MJCF of the LpzRobots hexapod in a square trap (see :data:`RESCUE`).
 
@@ -502,13 +544,16 @@ def rescue_xml(
         robot's mass per leg (1/6 kg) and MuJoCo's default solimp on every
         geom; with mu = 2.4 its pyramid makes it mu^2 (1 + mu^2) / 2 = 19.5x
         softer at rest than the solref suggests.
+    physics : {"source", "fine"}
+        Physics step and contact substance (:data:`RESCUE_PHYSICS`): "source"
+        (default) main.cpp's, "fine" a finer step with a stiffer substance.
     """
     import mujoco
 
     if contacts not in RESCUE_CONTACTS:
         raise ValueError(f"contacts must be one of {RESCUE_CONTACTS}, got {contacts!r}")
-    c = RESCUE
-    xml = _rescue_mjcf(wall_height, trap_radius, big_box)
+    c = rescue_physics(physics)
+    xml = _rescue_mjcf(wall_height, trap_radius, big_box, c)
     if contacts == "leg-mass":
         return xml
     m = mujoco.MjModel.from_xml_string(xml)
@@ -537,10 +582,14 @@ def rescue_xml(
 
 
 def _rescue_mjcf(
-    wall_height: float = 0.0, trap_radius: float | None = None, big_box: bool = False
+    wall_height: float = 0.0,
+    trap_radius: float | None = None,
+    big_box: bool = False,
+    c: dict | None = None,
 ) -> str:
-    """The MJCF of :func:`rescue_xml` before its per-geom contact parameters."""
-    c = RESCUE
+    """The MJCF of :func:`rescue_xml` before its per-geom contact parameters
+    (``c``: :func:`rescue_physics`, default the source's)."""
+    c = RESCUE if c is None else c
     r = c["trap_radius"] if trap_radius is None else float(trap_radius)
     sf = c["stop_factor"]
     arm = c["armature"]
