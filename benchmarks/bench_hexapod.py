@@ -23,8 +23,19 @@ hip servos, 0.005 s steps, 4 per control step) against the current one
 (LpzRobots ``simulations/hexapod/main.cpp``: velocity servos updated every
 0.01 s step by a jitted kernel, 2 steps per control step), episodes per CPU
 second for the same 8 random controllers (N(0, 2^2)) at h = 0 and 0.2, and
-the ratio. Run:
-``python benchmarks/bench_hexapod.py [--repeat 3] [--out docs/hexapod_bench.md]``.
+the ratio.
+
+Locomotion at its floor (issue 20): the line ``locomotion: task.evaluate /
+replay = R x (CPU time)`` is the episode's CPU time over the replay loop's,
+measured in the same run (target: R <= 1.15).
+
+Self-rescue, physics="source" vs physics="fine" (issue 20): CPU seconds per
+episode of the same 8 random controllers with each physics, rounds
+interleaved, and their ratio.
+
+Run: ``python benchmarks/bench_hexapod.py [--repeat 3] [--only locomotion
+physics] [--out FILE.md]`` (``--only``: any of locomotion, rescue (old model
+vs new), physics; default all).
 """
 
 from __future__ import annotations
@@ -201,13 +212,40 @@ def bench_rescue_old_new(repeat: int) -> list[tuple]:
     return rows
 
 
+def bench_rescue_physics(repeat: int) -> list[tuple]:
+    """CPU seconds per episode of physics="source" and physics="fine", side by side."""
+    thetas = np.random.default_rng(0).normal(0.0, 2.0, (8, 156))
+    rows = []
+    for h in (0.0, 0.2):
+        made = {
+            p: tasks.get("hexapod-rescue", wall_height=h, physics=p) for p in ("source", "fine")
+        }
+        fns = {
+            p: lambda t=t: [t.evaluate(x, seed=i) for i, x in enumerate(thetas)]
+            for p, t in made.items()
+        }
+        cpu = {k: np.inf for k in fns}
+        for _ in range(repeat):
+            for k, fn in fns.items():
+                cpu[k] = min(cpu[k], timed(fn)[1])
+        for p, t in made.items():
+            per = cpu[p] / len(thetas)
+            rows.append((f"h = {h:g}", p, t.timestep, t.n_substeps, per, per / (cpu["source"] / 8)))
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", help="write the markdown table here too")
-    ap.add_argument("--rescue-only", action="store_true", help="skip the locomotion rows")
+    ap.add_argument("--rescue-only", action="store_true", help="= --only rescue")
+    ap.add_argument(
+        "--only", nargs="+", choices=("locomotion", "rescue", "physics"),
+        default=("locomotion", "rescue", "physics"),
+    )  # fmt: skip
     args = ap.parse_args()
-    cases = [] if args.rescue_only else [("hexapod-locomotion", {}, handset_cpg_theta())]
+    only = ("rescue",) if args.rescue_only else tuple(args.only)
+    cases = [("hexapod-locomotion", {}, handset_cpg_theta())] if "locomotion" in only else []
     rows = []
     for name, params, theta in cases:
         rows += bench_task(name, params, theta, args.repeat)
@@ -223,19 +261,36 @@ def main() -> None:
     def cell(v: float, fmt: str) -> str:
         return "" if np.isnan(v) else format(v, fmt)
 
-    table = head + "".join(
-        f"| {a} | {b} | {cell(w, ',.0f')} | {cell(c, ',.0f')} | {cell(r, '.2f')} "
-        f"| {cell(sp, '.2f')} | {cell(u, '.2f')} |\n"
-        for a, b, w, c, r, sp, u in rows
-    )
-    table += (
-        "\nhexapod-rescue, old model vs new, 8 random controllers, CPU time\n\n"
-        "| wall | model | episodes/s (CPU) | physics steps/s (CPU) | speed-up (episodes) |\n"
-        "|---|---|---:|---:|---:|\n"
-    ) + "".join(
-        f"| {a} | {b} | {cell(e, '.2f')} | {cell(st, ',.0f')} | {cell(r, '.2f')} |\n"
-        for a, b, e, st, r in bench_rescue_old_new(args.repeat)
-    )
+    table = head.split("\n\n")[0] + "\n\n"
+    if rows:
+        table = head + "".join(
+            f"| {a} | {b} | {cell(w, ',.0f')} | {cell(c, ',.0f')} | {cell(r, '.2f')} "
+            f"| {cell(sp, '.2f')} | {cell(u, '.2f')} |\n"
+            for a, b, w, c, r, sp, u in rows
+        )
+        ratio = {b: r for _, b, _, _, r, _, _ in rows}["task.evaluate"]
+        table += (
+            f"\nlocomotion: task.evaluate / replay = {1 / ratio:.3f} x (CPU time; target <= 1.15)\n"
+        )
+    if "rescue" in only:
+        table += (
+            "\nhexapod-rescue, old model vs new, 8 random controllers, CPU time\n\n"
+            "| wall | model | episodes/s (CPU) | physics steps/s (CPU) | speed-up (episodes) |\n"
+            "|---|---|---:|---:|---:|\n"
+        ) + "".join(
+            f"| {a} | {b} | {cell(e, '.2f')} | {cell(st, ',.0f')} | {cell(r, '.2f')} |\n"
+            for a, b, e, st, r in bench_rescue_old_new(args.repeat)
+        )
+    if "physics" in only:
+        table += (
+            '\nhexapod-rescue, physics="source" vs "fine", 8 random controllers, '
+            "T = 1250, CPU time\n\n"
+            "| wall | physics | physics step (s) | steps per control step "
+            "| CPU s per episode | cost vs source |\n|---|---|---:|---:|---:|---:|\n"
+        ) + "".join(
+            f"| {a} | {p} | {dt:g} | {n} | {per:.3f} | {r:.2f} |\n"
+            for a, p, dt, n, per, r in bench_rescue_physics(args.repeat)
+        )
     print(table)
     if args.out:
         write_text(args.out, table)

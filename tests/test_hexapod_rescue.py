@@ -15,6 +15,7 @@ import pytest
 from infomotiv import experiments, tasks
 from infomotiv.tasks import _hexapod_kernels as hk
 from infomotiv.tasks import hexapod_models as hm
+from infomotiv.tasks.hexapod import rescue_penetration
 
 
 @pytest.fixture(scope="module")
@@ -300,25 +301,72 @@ def test_standing_robot_contacts_are_plausible():
     np.testing.assert_array_equal(d["xy"], task.evaluate(np.zeros(156), seed=1).info["xy"])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 11 open: LpzRobots' hip servos drive legs into the floor at up to "
-    "20 m/s (up to 20 cm per 0.01 s step before a contact acts) and its 1333 N/m "
-    "contacts are soft (trunk 2-4 cm deep in falls): docs/hexapod.md, Contacts",
-)
-def test_learned_and_random_gaits_contacts_are_plausible():
-    """The issue's acceptance: foot penetration < 1 cm and the trunk never below
-    the floor, on a PGPE-improved controller (tests/data/rescue_pgpe_theta.npy,
-    docs/hexapod.md) and on random ones."""
+def test_penetration_read_out_matches_the_per_control_step_one():
+    """rescue_penetration (contacts after every physics step) sees, at the
+    source's 2 steps per control step, the states _depths above reads."""
+    task = tasks.get("hexapod-rescue", horizon=300)
+    theta = np.random.default_rng(0).normal(0, 2, (7, 156))[6]
+    a, b = rescue_penetration(task, theta, seed=1), _depths(task, theta)
+    for k in ("foot", "trunk", "any"):
+        assert a[k] == b[k]
+    assert a["r_ex"] == task.evaluate(theta, seed=1).r_ex
+
+
+def _controllers():
+    """The learned controller of docs/hexapod.md (tests/data/rescue_pgpe_theta.npy,
+    PGPE at the source physics) and random ones 4 and 6 of the 8 N(0, 2^2) ones
+    of benchmarks/rescue_contacts.py (numpy default_rng(0)): the two of those 8
+    that go deepest at the source physics."""
     from pathlib import Path
 
-    task = tasks.get("hexapod-rescue", wall_height=0.0)
+    rand = np.random.default_rng(0).normal(0, 2, (8, 156))
     learned = np.load(Path(__file__).parent / "data" / "rescue_pgpe_theta.npy")
-    rng = np.random.default_rng(0)
-    for theta in [learned, *rng.normal(0, 2, (2, 156))]:
-        d = _depths(task, theta)
-        assert d["foot"] < 0.01
-        assert d["trunk"] < 0.01
+    return {"learned": learned, "random4": rand[4], "random6": rand[6]}
+
+
+#: the source physics' penetration (issue 20: the paper's physics, kept as is),
+#: h = 0, T = 1250, noise seed 1: (deepest foot, deepest trunk in m, share of
+#: control steps with a foot deeper than 1 cm), measured with rescue_penetration
+#: when this test was written (issue 20; docs/hexapod.md, "Contacts") as 0.1058 / 0.0354 /
+#: 0.1184 (learned), 0.0578 / 0.0328 / 0.0296 (random4), 0.1035 / 0.0357 /
+#: 0.0920 (random6); the bounds are about 5 % above
+SOURCE_BOUNDS = {
+    "learned": (0.111, 0.0372, 0.125),
+    "random4": (0.061, 0.0345, 0.032),
+    "random6": (0.109, 0.0375, 0.097),
+}
+
+
+def test_source_physics_penetration_does_not_get_worse():
+    """Regression on the source physics' known penetration (LpzRobots' 0.01 s
+    step, 1333 N/m contacts, uncapped hip servos: docs/hexapod.md): feet go
+    6-11 cm, the trunk 3-4 cm into the floor. A change that makes it deeper
+    fails; bit-identity with the code before is test_source_physics_bit_identical_to_before."""
+    task = tasks.get("hexapod-rescue", wall_height=0.0)
+    assert task.physics == "source"
+    for name, theta in _controllers().items():
+        d = rescue_penetration(task, theta, seed=1)
+        foot, trunk, share = SOURCE_BOUNDS[name]
+        assert d["foot"] <= foot, name
+        assert d["trunk"] <= trunk, name
+        assert d["deep_share"] <= share, name
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("wall_height", [0.0, 0.2])
+def test_fine_physics_keeps_feet_and_trunk_near_the_surface(wall_height):
+    """physics="fine" (0.001 s, metal on metal: 10000 N/m): random and learned
+    controllers keep every foot above -3 cm and the trunk above -1.5 cm
+    (issue 20), a learned one at each physics included."""
+    from pathlib import Path
+
+    task = tasks.get("hexapod-rescue", wall_height=wall_height, physics="fine")
+    ctrl = _controllers()
+    ctrl["learned_fine"] = np.load(Path(__file__).parent / "data" / "rescue_pgpe_theta_fine.npy")
+    for name, theta in ctrl.items():
+        d = rescue_penetration(task, theta, seed=1)
+        assert d["foot"] < 0.03, name
+        assert d["trunk"] < 0.015, name
 
 
 def test_source_physics_bit_identical_to_before():
@@ -339,3 +387,40 @@ def test_source_physics_bit_identical_to_before():
                 assert ep.r_ex == ref[f"{key}_r_ex"][i]
                 np.testing.assert_array_equal(ep.sensors, ref[f"{key}_sensors"][i])
                 np.testing.assert_array_equal(ep.info["xy"], ref[f"{key}_xy"][i])
+
+
+def test_fine_physics_configuration():
+    """physics="fine": 0.001 s steps (20 per control step), LpzRobots' toMetal on
+    toMetal (kp = 100 h1 h2 / (h1 + h2) = 10000 N/m, kd = 50 ((1 - e1) h2 +
+    (1 - e2) h1) / (h1 + h2) = 10 N s/m with h = 200, e = 0.8); control period,
+    T in seconds, friction, servos and reward the source's."""
+    src = tasks.get("hexapod-rescue", horizon=50)
+    fine = tasks.get("hexapod-rescue", horizon=50, physics="fine")
+    assert src.physics == "source" and fine.physics == "fine"
+    assert fine.timestep == pytest.approx(0.001) and fine.n_substeps == 20
+    assert fine.control_dt == src.control_dt == 0.02
+    assert fine.reward_scale == src.reward_scale
+    c = hm.rescue_physics("fine")
+    assert c["contact_kp"] == pytest.approx(10000.0) and c["contact_kd"] == pytest.approx(10.0)
+    assert hm.lpz_surface(20, 0.95, 40, 0.5) == pytest.approx(
+        (hm.RESCUE["contact_kp"], hm.RESCUE["contact_kd"])
+    )
+    g = fine.model.geom("L1_tarsus").id
+    assert fine.model.geom_friction[g, 0] == pytest.approx(2.4)
+    K, B, d = hm.ode_contact(
+        10000.0, 10.0, 0.001, 1 / fine.model.body_invweight0[fine.model.geom_bodyid[g], 0], 2.4
+    )
+    np.testing.assert_allclose(fine.model.geom_solref[g], [-K, -B], rtol=1e-5)
+    theta = np.random.default_rng(3).normal(0, 2, 156)
+    a, b = src.evaluate(theta, seed=2), fine.evaluate(theta, seed=2)
+    assert a.info["time"] == pytest.approx(1.0) and b.info["time"] == pytest.approx(1.0)
+    assert a.sensors.shape == b.sensors.shape == (50, 12)
+    assert fine.get_params()["physics"] == "fine"
+    assert tasks.get("hexapod-rescue", **fine.get_params()).physics == "fine"
+
+
+def test_unknown_physics_lists_both():
+    with pytest.raises(ValueError, match="physics must be one of 'source', 'fine'; got 'coarse'"):
+        tasks.get("hexapod-rescue", physics="coarse")
+    with pytest.raises(ValueError, match="physics must be one of"):
+        hm.rescue_xml(physics="coarse")

@@ -78,12 +78,20 @@ def _is_file(source: str) -> bool:
     help="Threads per run (numba, BLAS, parallel episodes); 0: leave them unlimited.",
 )  # fmt: skip
 @component_options
-@click.option("--dry-run", is_flag=True, help="Print the number of runs and exit.")
+@click.option(
+    "--dry-run", is_flag=True,
+    help="Print the runs, episodes and estimated CPU-hours (measured) and exit.",
+)  # fmt: skip
+@click.option(
+    "--cost-batches", type=int, default=2, show_default=True,
+    help="With --dry-run: batches timed per group of alike runs for the CPU-hours "
+    "estimate (0: count runs only).",
+)  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @click.pass_context
 def sweep_command(
     ctx, source, list_, irfs, gammas, seeds, batches, scale, out, engine, jobs, scheduler,
-    threads, dry_run, quiet, **components,
+    threads, dry_run, cost_batches, quiet, **components,
 ) -> None:  # fmt: skip
     """Run a sweep: a sweep FILE.toml, a paper experiment paper:NAME (see --list), or
     TASK over --irf x --gamma x --seeds. Every run is written to --out."""
@@ -110,6 +118,10 @@ def sweep_command(
                 f"shared by every IRF) x {spec.fixed.get('batches') or 'the paper count of'} "
                 "batches"
             )
+            if cost_batches < 0:
+                raise click.ClickException(f"--cost-batches must be >= 0, got {cost_batches}")
+            if cost_batches:
+                _echo_cost(configs, cost_batches)
             return
         results = sweep(
             out, configs=configs, engine=engine, n_jobs=jobs, scheduler=scheduler,
@@ -126,6 +138,28 @@ def sweep_command(
     click.echo(
         f"{out}: {len(results)} runs complete ({loaded} loaded from earlier records; "
         f"{wall:.1f} s of run time)"
+    )
+
+
+def _echo_cost(configs: list[dict[str, Any]], batches: int) -> None:
+    """Episodes and CPU-hours of the sweep, from a quick measurement per group of
+    alike runs (:func:`infomotiv.experiments.cost.sweep_cost`)."""
+    import os
+    import platform
+
+    from ..experiments.cost import sweep_cost
+
+    est = sweep_cost(configs, batches=batches)
+    for g in est.groups:
+        click.echo(
+            f"  {g.label}: {g.runs} runs x {g.batches} batches x {g.episodes_per_batch} "
+            f"episodes = {g.episodes:,} episodes, {g.cpu_per_episode:.3g} s CPU each "
+            f"-> {g.cpu_hours:,.1f} CPU-hours"
+        )
+    click.echo(
+        f"total: {est.runs} runs, {est.episodes:,} episodes, {est.cpu_hours:,.1f} CPU-hours "
+        f"(one thread per run; cost per batch measured now over {batches} batches per group "
+        f"on this machine, {platform.machine()}, {os.cpu_count()} cores)"
     )
 
 

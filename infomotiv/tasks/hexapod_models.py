@@ -410,17 +410,23 @@ def lpz_surface(
 
 
 #: the self-rescue task's physics (``HexapodRescue(physics=...)``): changes to
-#: :data:`RESCUE`. "source" is main.cpp's (0.01 s step, rubber(20) on plastic:
-#: 1333 N/m); "fine" a finer step and the robot in LpzRobots' stiffest substance,
-#: ``toMetal`` (hardness 200, elasticity 0.8; the rubber's roughness 3 kept, so the
-#: friction mu = 2.4 is the source's) on the same plastic floor: kp = 3333 N/m,
-#: kd = 22.5 N s/m. Control period, gravity, servos and geometry are the source's.
+#: :data:`RESCUE`. "source" is main.cpp's (0.01 s step, robot rubber(20) on
+#: plastic floor and walls: 1333 N/m, 10 N s/m). "fine" (issue 20) a 10x finer
+#: step, 0.001 s (20 per control step), and every surface in LpzRobots'
+#: stiffest substance, ``toMetal`` (hardness 200, elasticity 0.8,
+#: osg/substance.cpp): metal on metal, kp = 100 x 200 x 200 / 400 = 10000 N/m,
+#: kd = 50 (0.2 x 200 + 0.2 x 200) / 400 = 10 N s/m; the roughnesses are kept
+#: (rubber 3 on plastic 0.8), so the friction mu = 2.4 is the source's.
+#: The coarsest step of LpzRobots' steps tried at which random and learned
+#: controllers keep every foot above -3 cm and the trunk above -1.5 cm
+#: (docs/hexapod.md, "Contacts"). Control period, gravity, servos and
+#: geometry are the source's.
 RESCUE_PHYSICS = {
     "source": {},
     "fine": {
         "timestep": 0.001,
-        "contact_kp": lpz_surface(200, 0.8, 40, 0.5)[0],
-        "contact_kd": lpz_surface(200, 0.8, 40, 0.5)[1],
+        "contact_kp": lpz_surface(200, 0.8, 200, 0.8)[0],
+        "contact_kd": lpz_surface(200, 0.8, 200, 0.8)[1],
     },
 }
 
