@@ -90,13 +90,23 @@ def recorded_controls(task, theta) -> np.ndarray:
 
 
 def python_overhead(task, theta, repeat: int) -> float:
-    """Seconds per episode of everything but the physics (mj_step made a no-op)."""
-    orig = mujoco.mj_step
+    """Seconds per episode of everything but the physics (mj_step made a no-op;
+    locomotion on its per-step Python loop, ``c_loop = False``, whose C-side
+    mj_step cannot be replaced)."""
+    orig, c_loop = mujoco.mj_step, getattr(task, "c_loop", None)
     mujoco.mj_step = lambda m, d, nstep=1: None
+    if c_loop is not None:
+        task.c_loop = False
     try:
         return best(lambda: task.evaluate(theta), repeat)
     finally:
         mujoco.mj_step = orig
+        if c_loop is not None:
+            task.c_loop = c_loop
+
+
+#: task -> (best episode / best replay CPU time, median per-pair ratio, pairs)
+RATIOS: dict[str, tuple[float, float, int]] = {}
 
 
 def bench_task(name: str, params: dict, theta: np.ndarray, repeat: int) -> list[tuple]:
@@ -147,6 +157,16 @@ def bench_task(name: str, params: dict, theta: np.ndarray, repeat: int) -> list[
                 wall_b2, cpu_b2 = w, c  # CPU / wall > 1: both threads ran at once
             wall[k], cpu[k] = min(wall[k], w), min(cpu[k], c)
     overhead = python_overhead(task, theta, repeat)
+    # the episode / replay ratio on its own: many short interleaved pairs (the
+    # order alternating), so a busy neighbour hits both sides alike; the best
+    # CPU time of each side and the median of the per-pair ratios
+    pairs = []
+    for i in range(max(30, 6 * repeat)):
+        order = ("replay", "task") if i % 2 else ("task", "replay")
+        got = {k: timed(fns[k])[1] for k in order}
+        pairs.append((got["task"], got["replay"]))
+    t_task, t_replay = np.array(pairs).T
+    RATIOS[name] = (t_task.min() / t_replay.min(), float(np.median(t_task / t_replay)), len(pairs))
     n = {"bare": steps, "replay": steps, "task": steps, "b1": 8 * steps, "b2": 8 * steps}
     label = {
         "bare": "bare mj_step (standing, constant ctrl)",
@@ -163,7 +183,13 @@ def bench_task(name: str, params: dict, theta: np.ndarray, repeat: int) -> list[
         rows.append((name, label[k], n[k] / wall[k], n[k] / cpu[k], ratio, speedup, util))
     pct = 100 * overhead / wall["replay"]
     rows.append(
-        (name, "controller + recording alone (% of replay)", *[np.nan] * 2, pct, *[np.nan] * 2)
+        (
+            name,
+            "controller + recording alone, per-step loop (% of replay)",
+            *[np.nan] * 2,
+            pct,
+            *[np.nan] * 2,
+        )
     )
     return rows
 
@@ -268,9 +294,11 @@ def main() -> None:
             f"| {cell(sp, '.2f')} | {cell(u, '.2f')} |\n"
             for a, b, w, c, r, sp, u in rows
         )
-        ratio = {b: r for _, b, _, _, r, _, _ in rows}["task.evaluate"]
+        best_ratio, median_ratio, n_pairs = RATIOS["hexapod-locomotion"]
         table += (
-            f"\nlocomotion: task.evaluate / replay = {1 / ratio:.3f} x (CPU time; target <= 1.15)\n"
+            f"\nlocomotion: task.evaluate / replay = {best_ratio:.3f} x (best CPU times of "
+            f"{n_pairs} interleaved pairs; median of the per-pair ratios {median_ratio:.3f}; "
+            "target <= 1.15)\n"
         )
     if "rescue" in only:
         table += (

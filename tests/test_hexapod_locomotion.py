@@ -237,20 +237,27 @@ def test_normalised_irf_is_the_plain_sum_over_the_bound():
     assert norm(gait) == pytest.approx(plain(gait) / bound, rel=1e-12)
 
 
-def test_episode_bit_identical_to_the_loop_before_the_kernel():
+@pytest.mark.parametrize("c_loop", [True, False])
+def test_episode_bit_identical_to_the_loop_before_the_kernel(c_loop):
     """The jitted servo kernel (issue 20) changes no bit of an episode.
 
     tests/data/locomotion_reference.npz holds R_ex, final torso xy and the
     sensor trace of episodes (T = 250, start_noise 0.05, seeds 3, 4) computed
     by main's code at a5df18c, whose servo law ran in numpy before every
     physics step: written by tests/data/make_hexapod_references.py, run with
-    that checkout's interpreter from outside the repository.
+    that checkout's interpreter from outside the repository. Both episode
+    loops: the jitted block calling MuJoCo's C mj_step (``c_loop``, the
+    default) and one kernel call and ``mujoco.mj_step`` per step.
     """
+    from infomotiv.tasks.hexapod import _c_mj_step
+
+    assert _c_mj_step() is not None  # the fast loop is available here
     from pathlib import Path
 
     ref = np.load(Path(__file__).parent / "data" / "locomotion_reference.npz")
     for layout in ("central", "modular"):
         task = tasks.get("hexapod-locomotion", horizon=250, layout=layout, start_noise=0.05)
+        task.c_loop = c_loop
         thetas = ref[f"{layout}_theta"]
         seeds = [3 + i for i in range(len(thetas))]
         eps = [task.evaluate(th, seed=s) for th, s in zip(thetas, seeds, strict=True)]

@@ -12,9 +12,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
-__all__ = ["locomotion_substep", "rescue_substep"]
+__all__ = ["locomotion_block", "locomotion_substep", "rescue_substep"]
 
 #: rows of the ``servo`` parameter array of :func:`rescue_substep`
 HALF, GAIN, POWER, DAMP, TARGET, PRE = range(6)
@@ -59,6 +61,50 @@ def locomotion_substep(
         elif v > cap:
             v = cap
         ctrl[i] = v
+
+
+@intrinsic
+def _call_void2(typingctx, fn, a, b):  # type: ignore[no-untyped-def]
+    """Call the C function ``void f(void*, void*)`` at address ``fn`` with the
+    addresses ``a``, ``b`` (all plain integers, so a kernel using it caches)."""
+    sig = types.void(types.intp, types.intp, types.intp)
+
+    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+        ptr = ir.IntType(8).as_pointer()
+        fnty = ir.FunctionType(ir.VoidType(), [ptr, ptr])
+        f = builder.inttoptr(args[0], fnty.as_pointer())
+        builder.call(f, [builder.inttoptr(args[1], ptr), builder.inttoptr(args[2], ptr)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@njit(cache=True, nogil=True)
+def locomotion_block(
+    mj_step: int,
+    model_ptr: int,
+    data_ptr: int,
+    t0: int,
+    n: int,
+    qpos: np.ndarray,
+    sensordata: np.ndarray,
+    ctrl: np.ndarray,
+    rec: np.ndarray,
+    qadr: np.ndarray,
+    servo: np.ndarray,
+) -> None:
+    """Physics steps t0 .. t0 + n - 1 of a locomotion episode in one call.
+
+    Each step: :func:`locomotion_substep` (``rec[t - 1]``, the servo law),
+    then ``mj_step(model_ptr, data_ptr)``, MuJoCo's C ``mj_step`` (the
+    address of ``void mj_step(const mjModel*, mjData*)``) on the raw ``mjModel*`` / ``mjData*``
+    whose arrays ``qpos``, ``sensordata`` and ``ctrl`` are. The same
+    operations in the same order as one kernel call and one ``mujoco.mj_step``
+    per step, without a return to Python in between (and without the GIL).
+    """
+    for t in range(t0, t0 + n):
+        locomotion_substep(t - 1, qpos, sensordata, ctrl, rec, qadr, servo)
+        _call_void2(mj_step, model_ptr, data_ptr)
 
 
 @njit(cache=True)

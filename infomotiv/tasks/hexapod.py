@@ -50,6 +50,41 @@ __all__ = [
 ]
 
 
+def _find_c_mj_step() -> Any:
+    """The address of MuJoCo's C ``mj_step``, from the library the Python
+    bindings load (``libmujoco`` in the ``mujoco`` package), or None where it
+    cannot be found or is not the bindings' version (then the episode loops
+    call ``mujoco.mj_step`` from Python)."""
+    import ctypes
+    import glob
+
+    here = os.path.dirname(mujoco.__file__)
+    found = sorted(glob.glob(os.path.join(here, "libmujoco.so*")))
+    found += sorted(glob.glob(os.path.join(here, "libmujoco*.dylib")))
+    found += sorted(glob.glob(os.path.join(here, "mujoco.dll")))
+    for path in found:
+        try:
+            lib = ctypes.CDLL(path)
+            version = lib.mj_versionString
+            version.restype = ctypes.c_char_p
+            if version().decode() != mujoco.mj_versionString():
+                continue
+            step = lib.mj_step
+        except (OSError, AttributeError):  # pragma: no cover - platform dependent
+            continue
+        return ctypes.cast(step, ctypes.c_void_p).value  # its address
+    return None  # pragma: no cover - platform dependent
+
+
+_C_MJ_STEP: list[Any] = []  # [the ctypes mj_step or None], found on first use
+
+
+def _c_mj_step() -> Any:
+    if not _C_MJ_STEP:
+        _C_MJ_STEP.append(_find_c_mj_step())
+    return _C_MJ_STEP[0]
+
+
 def _default_jobs() -> int:
     try:
         return len(os.sched_getaffinity(0))
@@ -538,6 +573,12 @@ class HexapodLocomotion(_HexapodTask):
         {"pairs": 20, "bins": 5, "correction": "chao-shen", "normalise": False},
     )
     _v_max = hm.LOCOMOTION["velocity_max"] * 1.6
+    #: run the physics steps between two controller updates in one jitted call
+    #: (:func:`_hexapod_kernels.locomotion_block`, MuJoCo's C ``mj_step``,
+    #: without the GIL); False: a kernel call and a ``mujoco.mj_step`` call per
+    #: step from Python. The same numbers bit for bit (tested), so not a
+    #: parameter of the task; unused where the C library is not found.
+    c_loop = True
 
     def __init__(
         self, horizon: int = 1000, start_noise: float = 0.0, layout: str = "central"
@@ -595,20 +636,28 @@ class HexapodLocomotion(_HexapodTask):
         motors = z[n_a - 12 : n_a]
         angles = z[n_a:]
         every = self.controller_every
-        step, kernel = mujoco.mj_step, hk.locomotion_substep
-        for t in range(T):
-            if t % every == 0:
-                # a <- tanh(M [a; q] + b) on the current angles; q* = mid + half a_motor
-                np.take(qpos, qadr, out=angles)
-                np.dot(M, z, out=pre)
-                pre += b
-                np.tanh(pre, out=z[:n_a])
-                np.multiply(motors, half, out=target)
-                target += mid
-            # rec[t - 1] from the last step's state and touch sensors (evaluated
-            # at its start); YARS servo law v = v_max clip(e / band) for this one
-            kernel(t - 1, qpos, sdata, ctrl, rec, qadr, servo)
-            step(m, d)
+        c_step = _c_mj_step() if self.c_loop else None
+        ptrs = (m._address, d._address)
+        step, kernel, block = mujoco.mj_step, hk.locomotion_substep, hk.locomotion_block
+        for t0 in range(0, T, every):
+            # a <- tanh(M [a; q] + b) on the current angles; q* = mid + half a_motor
+            # (numpy, every controller_every physics steps)
+            np.take(qpos, qadr, out=angles)
+            np.dot(M, z, out=pre)
+            pre += b
+            np.tanh(pre, out=z[:n_a])
+            np.multiply(motors, half, out=target)
+            target += mid
+            n = min(every, T - t0)
+            if c_step is not None:
+                # the next n physics steps in one jitted call (MuJoCo's C mj_step)
+                block(c_step, *ptrs, t0, n, qpos, sdata, ctrl, rec, qadr, servo)
+                continue
+            for t in range(t0, t0 + n):
+                # rec[t - 1] from the last step's state and touch sensors (evaluated
+                # at its start); YARS servo law v = v_max clip(e / band) for this one
+                kernel(t - 1, qpos, sdata, ctrl, rec, qadr, servo)
+                step(m, d)
         kernel(T - 1, qpos, sdata, ctrl, rec, qadr, servo)  # the last row (ctrl unused)
         self._check_stable(d)
         rec[:, 12:] = rec[:, 12:] > 0.0  # binary foot contact
@@ -661,6 +710,19 @@ class HexapodRescue(_HexapodTask):
     to s_t; drawn from ``numpy.random.default_rng([1, seed])``, so an episode
     is deterministic given theta and seed. ``sensor_noise=0`` switches it off.
 
+    Physics: the default, ``physics="source"``, is main.cpp's (0.01 s step,
+    rubber on plastic contacts of 1333 N/m, LpzRobots' uncapped hip servos),
+    the physics the paper ran, and it penetrates: at h = 0, T = 1250, feet go
+    up to 10.4 cm (8 random N(0, 2^2) controllers) and 10.6 cm (a PGPE-learned
+    one) into the floor and the trunk 3.6 / 3.5 cm; 2.2 % / 11.8 % of the
+    control steps have a foot deeper than 1 cm (docs/hexapod.md, "Contacts",
+    tested as a regression). ``physics="fine"`` steps the physics at 0.001 s
+    (20 steps per control step) with every surface in LpzRobots' stiffest
+    substance (``toMetal``: 10000 N/m, 10 N s/m; friction unchanged): feet
+    stay within 1.6 cm, the trunk within 1.3 cm, at about 9x the CPU time per
+    episode. Control period, T in seconds and rewards are the same, so R_ex
+    of the two is comparable.
+
     R_ex = max(0, sqrt(x_T^2 + y_T^2) - r), r = ``trap_radius``.
     ``reward_scale`` = 3 m/s x T x 0.02 s (75 m at T = 1250), a nominal bound
     (the paper's "fast" threshold was R_ex = 20 m).
@@ -686,6 +748,11 @@ class HexapodRescue(_HexapodTask):
         How LpzRobots' contact spring reaches MuJoCo (:func:`hexapod_models.rescue_xml`):
         "ode" (default) reproduces ODE's contact step per robot geom on its
         body's mass; "leg-mass" (the model before) divides it by the mass per leg.
+    physics : {"source", "fine"}
+        "source" (default): main.cpp's step and substances; "fine": 0.001 s
+        steps, metal on metal (:data:`hexapod_models.RESCUE_PHYSICS`). Added in
+        issue 20 (:attr:`added_params`: at "source" it is left out of recorded
+        configs and run ids, which stay those of the records before it).
     """
 
     name = "hexapod-rescue"
