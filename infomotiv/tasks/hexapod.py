@@ -720,8 +720,8 @@ class HexapodRescue(_HexapodTask):
     (20 steps per control step) with every surface in LpzRobots' stiffest
     substance (``toMetal``: 10000 N/m, 10 N s/m; friction unchanged): feet
     stay within 1.6 cm, the trunk within 1.4 cm (h = 0 and 0.2, random and
-    learned controllers), at 8-10x the CPU time per episode. Control period, T in seconds and rewards are the same, so R_ex
-    of the two is comparable.
+    learned controllers), at 8-10x the CPU time per episode. Control period,
+    T in seconds and rewards are the same, so R_ex of the two is comparable.
 
     R_ex = max(0, sqrt(x_T^2 + y_T^2) - r), r = ``trap_radius``.
     ``reward_scale`` = 3 m/s x T x 0.02 s (75 m at T = 1250), a nominal bound
