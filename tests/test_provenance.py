@@ -114,12 +114,17 @@ def test_records_without_provenance_still_load(folder, tmp_path):
     assert [r["provenance"] for r in doc["runs"]] == [None, None]
 
 
+def _mixing_warnings(stderr: str) -> list[str]:
+    """The warning lines about mixed versions or configurations (not the small-cell one)."""
+    return [w for w in stderr.splitlines() if "warning" in w and "fewer than 5 runs" not in w]
+
+
 def test_results_warns_of_mixed_versions_and_configurations(folder, tmp_path):
     for name in os.listdir(folder):
         (tmp_path / name).write_bytes((folder / name).read_bytes())
     runner = CliRunner()
     clean = runner.invoke(main, ["results", str(tmp_path)])
-    assert clean.exit_code == 0 and "warning" not in clean.stderr, clean.stderr
+    assert clean.exit_code == 0 and not _mixing_warnings(clean.stderr), clean.stderr
     doc = json.loads(runner.invoke(main, ["results", str(tmp_path), "--json"]).stdout)
     by_id = {m.stem: _meta(m)["provenance"] for m in store.run_files(tmp_path)}
     assert {r["run_id"]: r["provenance"] for r in doc["runs"]} == by_id
@@ -128,13 +133,12 @@ def test_results_warns_of_mixed_versions_and_configurations(folder, tmp_path):
     meta["provenance"]["infomotiv"] = "0.0.1"
     first.write_text(json.dumps(meta))
     out = runner.invoke(main, ["results", str(tmp_path)])
-    (line,) = [w for w in out.stderr.splitlines() if "warning" in w]
+    (line,) = _mixing_warnings(out.stderr)
     assert f"0.0.1 (1 runs), {infomotiv.__version__} (1 runs)" in line
     # a single run of another batch count written into the sweep's folder: batches is
     # no axis of the sweep (its manifest), so the cells would pool it with the others
     experiments.run(**{**RUN, "batches": 8}, seed=0, out=tmp_path)
-    lines = [w for w in runner.invoke(main, ["results", str(tmp_path)]).stderr.splitlines()
-             if "warning" in w]  # fmt: skip
+    lines = _mixing_warnings(runner.invoke(main, ["results", str(tmp_path)]).stderr)
     assert len(lines) == 2 and "differ beyond the grid axes, in batches:" in lines[1]
 
 
