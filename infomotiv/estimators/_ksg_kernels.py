@@ -20,8 +20,23 @@ bounding box of its points, so
   and skips it when the box lies outside. Box corners are coordinates of
   actual points and floating subtraction is monotone, so both tests are exact.
 
-One-dimensional marginals are counted on sorted values with a galloping
-search outward from the query's own position: O(log n_x) per point.
+Spaces of up to three dimensions are searched on a uniform grid instead
+(box-assisted search, as in TISEAN and Kraskov's MILCA code): the cell size is
+set so that a point's cell holds about GRID_OCCUPANCY points, cells are
+searched ring by ring outward, and the search stops when the k-th distance
+is below a bound built from coordinates of actual points beyond the rings,
+so it finds exactly the tree's neighbours (the same tie rule). Clustered or
+heavy-tailed data whose grid cannot be made fine enough fall back to the tree.
+
+One-dimensional marginals are counted on sorted values (an LSD radix sort)
+with a search outward from a bucket table's guess of each bound: O(1) steps
+per point for smooth data. Every bound is decided by the exact predicate
+``|x_j - x_i| < r``, so the counts equal a brute-force count.
+
+Theiler window: every search and count takes ``w`` and ``trial`` (one id per
+row, or an empty array for one series) and leaves out the rows j with
+``|i - j| <= w`` of the same trial (see :func:`_excluded`); w = 0 leaves out
+the point itself only.
 
 Every per-point loop has a serial body on an index range; the parallel
 drivers split the points into fixed chunks and run the same body on each, so
@@ -54,6 +69,46 @@ def digamma_int(n):
     f = 1.0 / (x * x)
     t = f * (-1.0 / 12.0 + f * (1.0 / 120.0 + f * (-1.0 / 252.0)))
     return np.log(x) - 0.5 / x + t
+
+
+# -- Theiler window (dynamic correlation exclusion) ------------------------------
+@njit(cache=True, inline="always")
+def _excluded(i, j, w, trial):
+    """Whether row j lies in row i's Theiler window (i itself included): the
+    rows are time steps, so |i - j| <= w, and of the same trial when ``trial``
+    (one id per row) is given; an empty ``trial`` means a single series. With
+    w = 0 only i itself is excluded, the plain estimator."""
+    if abs(i - j) > w:
+        return False
+    return trial.shape[0] == 0 or trial[i] == trial[j]
+
+
+@njit(cache=True)
+def _window_within(P, i, r, strict, w, trial):
+    """Number of rows j != i of P in i's Theiler window with max-norm distance
+    ``< r`` (strict) or ``<= r`` to row i: what a count over all rows must drop."""
+    n, D = P.shape
+    count = 0
+    for j in range(max(0, i - w), min(n, i + w + 1)):
+        if j == i or not _excluded(i, j, w, trial):
+            continue
+        d = 0.0
+        for c in range(D):
+            t = abs(P[j, c] - P[i, c])
+            if t > d:
+                d = t
+        if d < r or (not strict and d == r):
+            count += 1
+    return count
+
+
+@njit(cache=True)
+def window_correct(P, radius, strict, w, trial, out):
+    """Subtract from each count out[i] (over all rows j != i of P within
+    radius[i]) the rows of i's Theiler window; a zero radius counts ``<=``."""
+    for i in range(P.shape[0]):
+        r = radius[i]
+        out[i] -= _window_within(P, i, r, strict and r > 0.0, w, trial)
 
 
 # -- k-d tree ------------------------------------------------------------------
@@ -242,7 +297,9 @@ def _push_children(bmin, bmax, node, x, D, sn, sd, sp):
 
 
 @njit(cache=True)
-def _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd):
+def _knn_one(
+    TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd, w, trial
+):
     """The k nearest neighbours of tree point q (itself excluded) in leaf ``leaf``.
 
     Fills hd (distances) and hp (tree positions) in increasing order of
@@ -250,10 +307,12 @@ def _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, 
     k-th distance is 0 the k neighbours are some k exact copies). The search
     starts in q's own leaf, then visits the siblings along its path to the
     root, nearest first: the same nodes as a root-down nearest-first search
-    without computing the boxes of q's own path.
+    without computing the boxes of q's own path. Points in q's Theiler window
+    (``w``, ``trial``: see :func:`_excluded`) are never neighbours.
     """
     D = TP.shape[1]
     x = TP[q]
+    oq = oid[q]
     for m in range(k):
         hd[m] = np.inf
         hp[m] = -1
@@ -285,7 +344,7 @@ def _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, 
             continue
         if node >= n_internal:
             for p in range(node_lo[node], node_hi[node]):
-                if p == q:
+                if _excluded(oq, oid[p], w, trial):
                     continue
                 worst = hd[km]
                 d = _dist(TP, p, x, 0, D)
@@ -310,10 +369,10 @@ def _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, 
 
 
 @njit(cache=True)
-def _nearest_distinct(TP, x, node_lo, node_hi, bmin, bmax, n_internal, sn, sd):
-    """Smallest positive max-norm distance from x to a tree point (inf if every
-    point equals x). Boxes that hold only copies of x are skipped whole, so
-    many duplicates cost nothing."""
+def _nearest_distinct(TP, x, node_lo, node_hi, bmin, bmax, n_internal, sn, sd, oid, oq, w, trial):
+    """Smallest positive max-norm distance from x to a tree point outside the
+    Theiler window of row oq (inf if there is none). Boxes that hold only
+    copies of x are skipped whole, so many duplicates cost nothing."""
     D = TP.shape[1]
     best = np.inf
     sn[0] = 0
@@ -327,7 +386,7 @@ def _nearest_distinct(TP, x, node_lo, node_hi, bmin, bmax, n_internal, sn, sd):
         if node >= n_internal:
             for p in range(node_lo[node], node_hi[node]):
                 d = _dist(TP, p, x, 0, D)
-                if 0.0 < d < best:
+                if 0.0 < d < best and not _excluded(oq, oid[p], w, trial):
                     best = d
         else:
             sp = _push_children(bmin, bmax, node, x, D, sn, sd, sp)
@@ -391,15 +450,443 @@ def _leaf_of(node_lo, n_internal, q):
 
 
 @njit(cache=True)
-def _duplicates(tree, q, sn):
-    """Number of exact copies of tree point q, itself excluded."""
+def _duplicates(tree, q, sn, P, w, trial):
+    """Number of exact copies of tree point q outside its Theiler window (P:
+    the points in their original order)."""
     TP, oid, node_lo, node_hi, bmin, bmax, n_internal, L = tree
-    return _count_one(TP, TP[q], 0, 0.0, False, node_lo, node_hi, bmin, bmax, n_internal, sn) - 1
+    m = _count_one(TP, TP[q], 0, 0.0, False, node_lo, node_hi, bmin, bmax, n_internal, sn) - 1
+    if w > 0:
+        m -= _window_within(P, oid[q], 0.0, False, w, trial)
+    return m
+
+
+# -- box-assisted search: a uniform grid for spaces of up to three dimensions ------
+#: widest space searched on the grid; wider spaces use the k-d tree
+GRID_MAX_DIM = 3
+#: the mean number of points in a random point's cell the grid is sized for
+GRID_OCCUPANCY = 2.0
+#: above this mean occupancy (clustered or heavy-tailed data, many exact copies,
+#: where the grid cannot be made fine enough) the k-d tree is used instead
+GRID_MAX_OCCUPANCY = 24.0
+
+
+@njit(cache=True)
+def _grid_cells(P, G, lo, inv, gc):
+    """Cell coordinates gc (n, 3) of the rows of P and their flat cell ids.
+
+    The D coordinates of a row fill the last D of the three cell slots (the
+    others are 0). A cell index min(floor((v - lo) * inv), G - 1) is a
+    monotone function of v, so the points of the cells >= c along a slot are
+    exactly those with the largest values there: the bounds of the search
+    below are exact."""
+    n, D = P.shape
+    off = 3 - D
+    flat = np.empty(n, np.int64)
+    for i in range(n):
+        f = 0
+        for s in range(3):
+            c = 0
+            if s >= off:
+                a = s - off
+                c = int((P[i, a] - lo[a]) * inv[a])
+                if c > G[s] - 1:
+                    c = G[s] - 1
+            gc[i, s] = c
+            f = f * G[s] + c
+        flat[i] = f
+    return flat
+
+
+@njit(cache=True)
+def _grid_inverse(G, lo, hi, off, D, inv):
+    """inv[a] = G / (hi - lo) per coordinate; a coordinate without spread (or
+    too little for a finite scale) gets one cell."""
+    for a in range(D):
+        s = off + a
+        span = hi[a] - lo[a]
+        inv[a] = 0.0
+        if span > 0.0:
+            t = G[s] / span
+            if np.isfinite(t):
+                inv[a] = t
+            else:
+                G[s] = 1
+        else:
+            G[s] = 1
+
+
+@njit(cache=True)
+def _grid_shape(P, occupancy, max_cells):
+    """Cells per slot (G), lower corner and inverse cell sizes of a grid on
+    which a random point's cell holds about ``occupancy`` points.
+
+    A coarse grid of about n / 32 cells measures the mean occupancy seen by a
+    point, sum_c n_c^2 / n, and the cell size is scaled from it (the occupancy
+    grows with the cell volume); at most ``max_cells`` cells."""
+    n, D = P.shape
+    off = 3 - D
+    lo = np.empty(D)
+    hi = np.empty(D)
+    for a in range(D):
+        lo[a] = np.inf
+        hi[a] = -np.inf
+    for i in range(n):
+        for a in range(D):
+            v = P[i, a]
+            if v < lo[a]:
+                lo[a] = v
+            if v > hi[a]:
+                hi[a] = v
+    G = np.ones(3, np.int64)
+    inv = np.zeros(D)
+    m = 0
+    for a in range(D):
+        if hi[a] > lo[a]:
+            m += 1
+    if m == 0:
+        return G, lo, inv
+    g0 = max(1, int((n / 32.0) ** (1.0 / m)))
+    for a in range(D):
+        G[off + a] = g0 if hi[a] > lo[a] else 1
+    _grid_inverse(G, lo, hi, off, D, inv)
+    gc = np.empty((n, 3), np.int64)
+    flat = _grid_cells(P, G, lo, inv, gc)
+    cnt = np.zeros(G[0] * G[1] * G[2], np.int64)
+    for i in range(n):
+        cnt[flat[i]] += 1
+    s0 = 0.0
+    for c in range(cnt.shape[0]):
+        s0 += float(cnt[c]) * float(cnt[c])
+    s0 /= n
+    # linear cell size relative to the coarse one
+    f = (occupancy / s0) ** (1.0 / m)
+    for a in range(D):
+        if G[off + a] > 1 or hi[a] > lo[a]:
+            G[off + a] = max(1, min(1 << 20, int(np.ceil(G[off + a] / f))))
+    while G[0] * G[1] * G[2] > max_cells:
+        for s in range(3):
+            G[s] = max(1, (G[s] * 9) // 10)
+    _grid_inverse(G, lo, hi, off, D, inv)
+    return G, lo, inv
+
+
+@njit(cache=True)
+def build_grid(P, occupancy=GRID_OCCUPANCY, cells_per_point=4):
+    """Uniform grid of the rows of P (n, D <= 3) for box-assisted search.
+
+    Returns ``(GP, gid, gcs, start, G, Rmin, Lmax, S)``: the points in cell
+    order (n, 3: the D coordinates in the last D slots, zeros before), their
+    original rows, their cell coordinates, the cells' ranges
+    [start[c], start[c + 1]) into GP, the cells per slot, for every slot s
+    and cell index c the smallest coordinate of a point in cells >= c
+    (``Rmin[s, c]``) and the largest in cells < c (``Lmax[s, c]``), and the
+    mean occupancy a point sees (sum of squared cell counts over n).
+    """
+    n, D = P.shape
+    off = 3 - D
+    G, lo, inv = _grid_shape(P, occupancy, cells_per_point * n + 64)
+    gc = np.empty((n, 3), np.int64)
+    flat = _grid_cells(P, G, lo, inv, gc)
+    ncell = G[0] * G[1] * G[2]
+    start = np.zeros(ncell + 1, np.int64)
+    for i in range(n):
+        start[flat[i] + 1] += 1
+    occ = 0.0
+    for c in range(ncell):
+        occ += float(start[c + 1]) * float(start[c + 1])
+        start[c + 1] += start[c]
+    fill = start[:ncell].copy()
+    gid = np.empty(n, np.int64)
+    for i in range(n):
+        f = flat[i]
+        gid[fill[f]] = i
+        fill[f] += 1
+    GP = np.zeros((n, 3))
+    gcs = np.empty((n, 3), np.int64)
+    for p in range(n):
+        i = gid[p]
+        for a in range(D):
+            GP[p, off + a] = P[i, a]
+        for s in range(3):
+            gcs[p, s] = gc[i, s]
+    gmax = max(G[0], max(G[1], G[2]))
+    Rmin = np.full((3, gmax + 1), np.inf)
+    Lmax = np.full((3, gmax + 1), -np.inf)
+    for a in range(D):
+        s = off + a
+        g = G[s]
+        cmin = np.full(g, np.inf)
+        cmax = np.full(g, -np.inf)
+        for i in range(n):
+            c = gc[i, s]
+            v = P[i, a]
+            if v < cmin[c]:
+                cmin[c] = v
+            if v > cmax[c]:
+                cmax[c] = v
+        for c in range(g - 1, -1, -1):
+            Rmin[s, c] = min(cmin[c], Rmin[s, c + 1])
+        for c in range(g):
+            Lmax[s, c + 1] = max(Lmax[s, c], cmax[c])
+    return GP, gid, gcs, start, G, Rmin, Lmax, occ / n
+
+
+@njit(cache=True, inline="always")
+def _grid_scan(GP, gid, lo, hi, x0, x1, x2, km, hd, hp, oq, w, trial):
+    """Offer the grid points lo..hi-1 to the sorted k-NN list (hd, hp): the
+    same insertion, order (distance, original row) and tie rule as _knn_one
+    (the unused slots of GP are zeros on both sides of every difference)."""
+    worst = hd[km]
+    for p in range(lo, hi):
+        d = max(abs(GP[p, 0] - x0), max(abs(GP[p, 1] - x1), abs(GP[p, 2] - x2)))
+        if d > worst or worst == 0.0:
+            continue
+        op = gid[p]
+        if _excluded(oq, op, w, trial):
+            continue
+        if d == worst and (hp[km] >= 0 and op > gid[hp[km]]):
+            continue
+        j = km
+        while j > 0:
+            dj = hd[j - 1]
+            if dj < d or (dj == d and gid[hp[j - 1]] < op):
+                break
+            hd[j] = dj
+            hp[j] = hp[j - 1]
+            j -= 1
+        hd[j] = d
+        hp[j] = p
+        worst = hd[km]
+
+
+@njit(cache=True, inline="always")
+def _cell_gap(Rmin, Lmax, s, c, cq, v):
+    """A lower bound on |u - v| along slot s for points u in cells of index c,
+    v's own cell being cq: the nearest coordinate of an actual point there."""
+    if c > cq:
+        return Rmin[s, c] - v
+    if c < cq:
+        return v - Lmax[s, c + 1]
+    return 0.0
+
+
+@njit(cache=True, inline="always")
+def _ring_bound(Rmin, Lmax, G, gcs, q, x, off, r):  # x: the 3 slots of q
+    """A lower bound on the distance from grid point q (coordinates x) to any
+    point in a cell beyond ring r of q's cell (inf if there is none)."""
+    bound = np.inf
+    for s in range(off, 3):
+        v = x[s]
+        c = gcs[q, s]
+        j = c + r + 1
+        if j < G[s]:
+            t = Rmin[s, j] - v
+            if t < bound:
+                bound = t
+        j = c - r - 1
+        if j >= 0:
+            t = v - Lmax[s, j + 1]
+            if t < bound:
+                bound = t
+    return bound
+
+
+@njit(cache=True)
+def _grid_knn_one(grid, q, k, hd, hp, w, trial, cg, cf):
+    """The k nearest neighbours of grid point q outside its Theiler window, in
+    the order (distance, original row): :func:`_knn_one` on the grid.
+
+    Rings of cells around q's cell are searched outward, ring r being the
+    cells at Chebyshev cell distance r; a cell is skipped when its gap (the
+    nearest coordinate of an actual point there, per slot) exceeds the
+    current k-th distance, and the cells of ring 1 are visited nearest first
+    (cg, cf: scratch for their gaps and ids). After ring r every point not
+    yet seen lies in a cell beyond it along some slot, so at least as far from
+    q as the nearest coordinate beyond the ring (``Rmin``/``Lmax``: an exact
+    bound). The search stops once the k-th distance is below that bound, so
+    every point tied with it has been seen.
+    """
+    GP, gid, gcs, start, G, Rmin, Lmax, occ = grid
+    off = 0  # slots without coordinates have one cell: no bound from them
+    x = GP[q]
+    oq = gid[q]
+    km = k - 1
+    for m in range(k):
+        hd[m] = np.inf
+        hp[m] = -1
+    c0 = gcs[q, 0]
+    c1 = gcs[q, 1]
+    c2 = gcs[q, 2]
+    G0 = G[0]
+    G1 = G[1]
+    G2 = G[2]
+    v0 = x[0]
+    v1 = x[1]
+    v2 = x[2]
+    # ring 0: q's own cell
+    f = (c0 * G1 + c1) * G2 + c2
+    _grid_scan(GP, gid, start[f], start[f + 1], v0, v1, v2, km, hd, hp, oq, w, trial)
+    worst = hd[km]
+    if worst == 0.0:
+        return
+    bound = _ring_bound(Rmin, Lmax, G, gcs, q, x, off, 0)
+    if bound == np.inf or worst < bound:
+        return
+    # ring 1, nearest cell first
+    nc = 0
+    for a in range(max(c0 - 1, 0), min(c0 + 1, G0 - 1) + 1):
+        ga = _cell_gap(Rmin, Lmax, 0, a, c0, v0)
+        for b in range(max(c1 - 1, 0), min(c1 + 1, G1 - 1) + 1):
+            gb = max(ga, _cell_gap(Rmin, Lmax, 1, b, c1, v1))
+            base = (a * G1 + b) * G2
+            for c in range(max(c2 - 1, 0), min(c2 + 1, G2 - 1) + 1):
+                f = base + c
+                if f == (c0 * G1 + c1) * G2 + c2 or start[f] == start[f + 1]:
+                    continue
+                gap = max(gb, _cell_gap(Rmin, Lmax, 2, c, c2, v2))
+                j = nc
+                while j > 0 and cg[j - 1] > gap:
+                    cg[j] = cg[j - 1]
+                    cf[j] = cf[j - 1]
+                    j -= 1
+                cg[j] = gap
+                cf[j] = f
+                nc += 1
+    for j in range(nc):
+        if cg[j] > hd[km]:
+            break
+        f = cf[j]
+        _grid_scan(GP, gid, start[f], start[f + 1], v0, v1, v2, km, hd, hp, oq, w, trial)
+    r = 1
+    while True:
+        worst = hd[km]
+        if worst == 0.0:
+            return
+        bound = _ring_bound(Rmin, Lmax, G, gcs, q, x, off, r)
+        if bound == np.inf or worst < bound:
+            return
+        r += 1
+        for a in range(max(c0 - r, 0), min(c0 + r, G0 - 1) + 1):
+            lba = _cell_gap(Rmin, Lmax, 0, a, c0, v0)
+            if lba > hd[km]:
+                continue
+            edge_a = a - c0 == r or c0 - a == r
+            for b in range(max(c1 - r, 0), min(c1 + r, G1 - 1) + 1):
+                lbb = max(lba, _cell_gap(Rmin, Lmax, 1, b, c1, v1))
+                if lbb > hd[km]:
+                    continue
+                base = (a * G1 + b) * G2
+                if edge_a or b - c1 == r or c1 - b == r:
+                    # a row of the ring: consecutive cells, scanned as one
+                    # range after trimming cells farther than the k-th distance
+                    lo = max(c2 - r, 0)
+                    hi = min(c2 + r, G2 - 1)
+                    while lo < c2 and max(lbb, _cell_gap(Rmin, Lmax, 2, lo, c2, v2)) > hd[km]:
+                        lo += 1
+                    while hi > c2 and max(lbb, _cell_gap(Rmin, Lmax, 2, hi, c2, v2)) > hd[km]:
+                        hi -= 1
+                    _grid_scan(
+                        GP,
+                        gid,
+                        start[base + lo],
+                        start[base + hi + 1],
+                        v0,
+                        v1,
+                        v2,
+                        km,
+                        hd,
+                        hp,
+                        oq,
+                        w,
+                        trial,
+                    )
+                else:
+                    f = c2 - r
+                    if f >= 0 and _cell_gap(Rmin, Lmax, 2, f, c2, v2) <= hd[km]:
+                        f += base
+                        _grid_scan(
+                            GP, gid, start[f], start[f + 1], v0, v1, v2, km, hd, hp, oq, w, trial
+                        )
+                    f = c2 + r
+                    if f < G2 and _cell_gap(Rmin, Lmax, 2, f, c2, v2) <= hd[km]:
+                        f += base
+                        _grid_scan(
+                            GP, gid, start[f], start[f + 1], v0, v1, v2, km, hd, hp, oq, w, trial
+                        )
+
+
+@njit(cache=True)
+def _grid_copies(grid, q, w, trial):
+    """Exact copies of grid point q outside its Theiler window (all in q's cell)."""
+    GP, gid, gcs, start, G, Rmin, Lmax, occ = grid
+    D = GP.shape[1]
+    f = (gcs[q, 0] * G[1] + gcs[q, 1]) * G[2] + gcs[q, 2]
+    m = 0
+    for p in range(start[f], start[f + 1]):
+        same = True
+        for c in range(D):
+            if GP[p, c] != GP[q, c]:
+                same = False
+                break
+        if same and not _excluded(gid[q], gid[p], w, trial):
+            m += 1
+    return m
+
+
+@njit(cache=True)
+def _grid_joint_range(grid, k, dx, ny, start, stop, eps, epsx, epsy, dups, w, trial):
+    """:func:`_joint_range` on the grid, for grid points start..stop-1."""
+    GP, gid, gcs, cstart, G, Rmin, Lmax, occ = grid
+    D = 3
+    off = D - dx - ny
+    hd = np.empty(k)
+    hp = np.empty(k, np.int64)
+    cg = np.empty(27)
+    cf = np.empty(27, np.int64)
+    for q in range(start, stop):
+        _grid_knn_one(grid, q, k, hd, hp, w, trial, cg, cf)
+        i = gid[q]
+        e = hd[k - 1]
+        eps[i] = e
+        ex = 0.0
+        ey = 0.0
+        for m in range(k):
+            p = hp[m]
+            for c in range(off, off + dx):
+                t = abs(GP[p, c] - GP[q, c])
+                if t > ex:
+                    ex = t
+            for c in range(off + dx, D):
+                t = abs(GP[p, c] - GP[q, c])
+                if t > ey:
+                    ey = t
+        epsx[i] = ex
+        epsy[i] = ey
+        dups[i] = _grid_copies(grid, q, w, trial) if e == 0.0 else 0
+
+
+@njit(cache=True, parallel=True)
+def _grid_joint_par(grid, k, dx, ny, chunks, eps, epsx, epsy, dups, w, trial):
+    for c in prange(chunks.shape[0] - 1):
+        _grid_joint_range(
+            grid, k, dx, ny, chunks[c], chunks[c + 1], eps, epsx, epsy, dups, w, trial
+        )
+
+
+def grid_suits(P):
+    """The grid for P, or None where the k-d tree suits better (more than
+    GRID_MAX_DIM columns, or a mean occupancy above GRID_MAX_OCCUPANCY)."""
+    if P.shape[1] > GRID_MAX_DIM or P.shape[0] == 0:
+        return None
+    grid = build_grid(P)
+    if grid[7] > GRID_MAX_OCCUPANCY:
+        return None
+    return grid
 
 
 # -- joint-space k-NN for KSG ----------------------------------------------------
 @njit(cache=True)
-def _joint_range(tree, k, dx, start, stop, eps, epsx, epsy, dups):
+def _joint_range(tree, k, dx, start, stop, eps, epsx, epsy, dups, P, w, trial):
     """k-NN radii of tree points start..stop-1 of the joint tree (see joint_knn)."""
     TP, oid, node_lo, node_hi, bmin, bmax, n_internal, L = tree
     D = TP.shape[1]
@@ -408,7 +895,9 @@ def _joint_range(tree, k, dx, start, stop, eps, epsx, epsy, dups):
     for q in range(start, stop):
         while q >= node_hi[leaf]:
             leaf += 1
-        _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd)
+        _knn_one(
+            TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd, w, trial
+        )
         i = oid[q]
         e = hd[k - 1]
         eps[i] = e
@@ -428,15 +917,15 @@ def _joint_range(tree, k, dx, start, stop, eps, epsx, epsy, dups):
         epsy[i] = ey
         if e == 0.0:
             # an atom: count its exact duplicates (itself excluded)
-            dups[i] = _duplicates(tree, q, sn)
+            dups[i] = _duplicates(tree, q, sn, P, w, trial)
         else:
             dups[i] = 0
 
 
 @njit(cache=True, parallel=True)
-def _joint_par(tree, k, dx, chunks, eps, epsx, epsy, dups):
+def _joint_par(tree, k, dx, chunks, eps, epsx, epsy, dups, P, w, trial):
     for c in prange(chunks.shape[0] - 1):
-        _joint_range(tree, k, dx, chunks[c], chunks[c + 1], eps, epsx, epsy, dups)
+        _joint_range(tree, k, dx, chunks[c], chunks[c + 1], eps, epsx, epsy, dups, P, w, trial)
 
 
 @njit(cache=True)
@@ -448,25 +937,46 @@ def chunk_bounds(n, parts):
     return b
 
 
-def joint_knn(Z, k, dx, threads):
+_NO_TRIALS = np.empty(0, np.int64)
+
+
+def _trial_ids(trial):
+    return _NO_TRIALS if trial is None else np.ascontiguousarray(trial, dtype=np.int64)
+
+
+def joint_knn(Z, k, dx, threads, w=0, trial=None):
     """Per point (original order) of Z = [X | Y]: the max-norm distance ``eps``
     to the k-th neighbour, the largest x- and y-distances ``epsx``, ``epsy``
     among the k neighbours (KSG algorithm 2) and, where eps == 0, the number of
-    exact duplicates ``dups`` of the point (else 0)."""
+    exact duplicates ``dups`` of the point (else 0). Rows in a point's Theiler
+    window (``w``; ``trial``: one id per row or None, see :func:`_excluded`)
+    are neither neighbours nor duplicates. Grid search up to GRID_MAX_DIM
+    columns, else the k-d tree: the same neighbours either way."""
+    trial = _trial_ids(trial)
     if threads <= 1:
-        return joint_knn_serial(Z, k, dx)
+        return joint_knn_serial(Z, k, dx, w, trial)
     n = Z.shape[0]
     eps, epsx, epsy, dups = np.empty(n), np.empty(n), np.empty(n), np.empty(n, np.int64)
-    _joint_par(build_tree(Z), k, dx, chunk_bounds(n, 8 * threads), eps, epsx, epsy, dups)
+    chunks = chunk_bounds(n, 8 * threads)
+    grid = grid_suits(Z)
+    if grid is not None:
+        _grid_joint_par(grid, k, dx, Z.shape[1] - dx, chunks, eps, epsx, epsy, dups, w, trial)
+    else:
+        _joint_par(build_tree(Z), k, dx, chunks, eps, epsx, epsy, dups, Z, w, trial)
     return eps, epsx, epsy, dups
 
 
 @njit(cache=True)
-def joint_knn_serial(Z, k, dx):
+def joint_knn_serial(Z, k, dx, w, trial):
     """:func:`joint_knn` on one thread, callable from jitted code."""
     n = Z.shape[0]
     eps, epsx, epsy, dups = np.empty(n), np.empty(n), np.empty(n), np.empty(n, np.int64)
-    _joint_range(build_tree(Z), k, dx, 0, n, eps, epsx, epsy, dups)
+    if Z.shape[1] <= GRID_MAX_DIM:
+        grid = build_grid(Z)
+        if grid[7] <= GRID_MAX_OCCUPANCY:
+            _grid_joint_range(grid, k, dx, Z.shape[1] - dx, 0, n, eps, epsx, epsy, dups, w, trial)
+            return eps, epsx, epsy, dups
+    _joint_range(build_tree(Z), k, dx, 0, n, eps, epsx, epsy, dups, Z, w, trial)
     return eps, epsx, epsy, dups
 
 
@@ -477,19 +987,58 @@ def _within(dist, r, strict):
 
 
 @njit(cache=True)
-def _gallop_bounds(xs, p, r, st):
-    """[lo, hi): the sorted positions j with |xs[j] - xs[p]| within r (< r if st,
-    else <= r), p included. The predicate holds on one run around p, because
-    floating subtraction is monotone, so a galloping search finds its ends."""
+def value_index(xs):
+    """A bucket table of sorted values xs: n equal-width buckets on
+    [xs[0], xs[-1]], ``tab[b]`` the first position whose bucket is >= b.
+    Returns ``(tab, lo, inv)``. It only guesses where a value falls; the
+    bounds below are then found by the exact predicate, so the table changes
+    no count, only the search time (O(1) steps per bound instead of
+    O(log n_x))."""
     n = xs.shape[0]
-    v = xs[p]
-    lo = p
-    if p > 0 and _within(v - xs[p - 1], r, st):
-        ok = p - 1
+    B = max(1, n)
+    lo = xs[0]
+    span = xs[n - 1] - lo
+    inv = 0.0
+    if span > 0.0 and np.isfinite(B / span):
+        inv = B / span
+    tab = np.empty(B + 1, np.int64)
+    b = 0
+    for p in range(n):
+        c = _bucket(xs[p], lo, inv, B)
+        while b <= c:
+            tab[b] = p
+            b += 1
+    while b <= B:
+        tab[b] = n
+        b += 1
+    return tab, lo, inv
+
+
+@njit(cache=True, inline="always")
+def _bucket(u, lo, inv, B):
+    t = (u - lo) * inv
+    if not t > 0.0:  # also catches NaN from inf * 0
+        return 0
+    if t >= B:
+        return B - 1
+    return int(t)
+
+
+@njit(cache=True, inline="always")
+def _left_end(xs, p, v, r, st, g):
+    """Smallest j <= p with xs[p] - xs[j] within r, searched from the guess g:
+    the predicate holds exactly on [that j, p] (sorted xs, monotone
+    subtraction), so galloping from any start finds the end."""
+    if g > p:
+        g = p
+    if g < 0:
+        g = 0
+    if _within(v - xs[g], r, st):
+        ok = g
         step = 1
         bad = -1
         while True:
-            j = p - 1 - step
+            j = ok - step
             if j < 0:
                 break
             if _within(v - xs[j], r, st):
@@ -498,20 +1047,42 @@ def _gallop_bounds(xs, p, r, st):
             else:
                 bad = j
                 break
-        while ok - bad > 1:
-            mid = (ok + bad) >> 1
-            if _within(v - xs[mid], r, st):
-                ok = mid
-            else:
-                bad = mid
-        lo = ok
-    hi = p + 1
-    if p < n - 1 and _within(xs[p + 1] - v, r, st):
-        ok = p + 1
+    else:
+        bad = g
+        step = 1
+        ok = p
+        while True:
+            j = bad + step
+            if j >= p:
+                break
+            if _within(v - xs[j], r, st):
+                ok = j
+                break
+            bad = j
+            step *= 2
+    while ok - bad > 1:
+        mid = (ok + bad) >> 1
+        if _within(v - xs[mid], r, st):
+            ok = mid
+        else:
+            bad = mid
+    return ok
+
+
+@njit(cache=True, inline="always")
+def _right_end(xs, p, v, r, st, g):
+    """Largest j >= p with xs[j] - xs[p] within r, from the guess g."""
+    n = xs.shape[0]
+    if g < p:
+        g = p
+    if g > n - 1:
+        g = n - 1
+    if _within(xs[g] - v, r, st):
+        ok = g
         step = 1
         bad = n
         while True:
-            j = p + 1 + step
+            j = ok + step
             if j >= n:
                 break
             if _within(xs[j] - v, r, st):
@@ -520,40 +1091,63 @@ def _gallop_bounds(xs, p, r, st):
             else:
                 bad = j
                 break
-        while bad - ok > 1:
-            mid = (ok + bad) >> 1
-            if _within(xs[mid] - v, r, st):
-                ok = mid
-            else:
-                bad = mid
-        hi = ok + 1
-    return lo, hi
+    else:
+        bad = g
+        step = 1
+        ok = p
+        while True:
+            j = bad - step
+            if j <= p:
+                break
+            if _within(xs[j] - v, r, st):
+                ok = j
+                break
+            bad = j
+            step *= 2
+    while bad - ok > 1:
+        mid = (ok + bad) >> 1
+        if _within(xs[mid] - v, r, st):
+            ok = mid
+        else:
+            bad = mid
+    return ok
+
+
+@njit(cache=True, inline="always")
+def _guided_bounds(xs, p, r, st, tab, lo, inv):
+    """[lo, hi): the sorted positions j with |xs[j] - xs[p]| within r (< r if st,
+    else <= r), p included, searched from the bucket table's guesses."""
+    v = xs[p]
+    B = tab.shape[0] - 1
+    g = tab[_bucket(v - r, lo, inv, B)]
+    h = tab[_bucket(v + r, lo, inv, B) + 1] - 1
+    return _left_end(xs, p, v, r, st, g), _right_end(xs, p, v, r, st, h) + 1
 
 
 @njit(cache=True)
-def _sorted_range(xs, order, radius, strict, start, stop, out):
+def _sorted_range(xs, order, radius, strict, start, stop, out, tab, lo, inv):
     """Counts for sorted positions start..stop-1 (see marginal_counts)."""
     for p in range(start, stop):
         i = order[p]
         r = radius[i]
-        lo, hi = _gallop_bounds(xs, p, r, strict and r > 0.0)
-        out[i] = hi - lo - 1
+        a, b = _guided_bounds(xs, p, r, strict and r > 0.0, tab, lo, inv)
+        out[i] = b - a - 1
 
 
 @njit(cache=True)
-def _bounds2_range(xs, rx, ys, ry, radius, strict, start, stop, b):
+def _bounds2_range(xs, rx, ys, ry, radius, strict, start, stop, b, ix, iy):
     """Rank bounds in both sorted columns for points start..stop-1."""
     for i in range(start, stop):
         r = radius[i]
         st = strict and r > 0.0
-        b[i, 0], b[i, 1] = _gallop_bounds(xs, rx[i], r, st)
-        b[i, 2], b[i, 3] = _gallop_bounds(ys, ry[i], r, st)
+        b[i, 0], b[i, 1] = _guided_bounds(xs, rx[i], r, st, ix[0], ix[1], ix[2])
+        b[i, 2], b[i, 3] = _guided_bounds(ys, ry[i], r, st, iy[0], iy[1], iy[2])
 
 
 @njit(cache=True, parallel=True)
-def _bounds2_par(xs, rx, ys, ry, radius, strict, chunks, b):
+def _bounds2_par(xs, rx, ys, ry, radius, strict, chunks, b, ix, iy):
     for c in prange(chunks.shape[0] - 1):
-        _bounds2_range(xs, rx, ys, ry, radius, strict, chunks[c], chunks[c + 1], b)
+        _bounds2_range(xs, rx, ys, ry, radius, strict, chunks[c], chunks[c + 1], b, ix, iy)
 
 
 @njit(cache=True)
@@ -610,9 +1204,9 @@ def _rank_box_counts(ox, ry, b, out):
 
 
 @njit(cache=True, parallel=True)
-def _sorted_par(xs, order, radius, strict, chunks, out):
+def _sorted_par(xs, order, radius, strict, chunks, out, tab, lo, inv):
     for c in prange(chunks.shape[0] - 1):
-        _sorted_range(xs, order, radius, strict, chunks[c], chunks[c + 1], out)
+        _sorted_range(xs, order, radius, strict, chunks[c], chunks[c + 1], out, tab, lo, inv)
 
 
 @njit(cache=True)
@@ -633,13 +1227,63 @@ def _tree_count_par(tree, radius, strict, chunks, out):
         _tree_count_range(tree, radius, strict, chunks[c], chunks[c + 1], out)
 
 
+_SIGN = np.uint64(1) << np.uint64(63)
+_ALL = ~np.uint64(0)
+_RADIX_BITS = 11
+_RADIX_MASK = np.uint64((1 << _RADIX_BITS) - 1)
+
+
+@njit(cache=True)
+def _argsort_float(v):
+    """A sorting permutation of v (finite or infinite values, no NaN): LSD
+    radix sort, 11 bits a pass, on the IEEE bit patterns mapped so that
+    unsigned order is numeric order (-0.0 just before +0.0); passes in which
+    every key has the same digit are skipped."""
+    n = v.shape[0]
+    bits = np.ascontiguousarray(v).view(np.uint64)
+    key = np.empty(n, np.uint64)
+    for i in range(n):
+        b = bits[i]
+        key[i] = (b ^ _ALL) if (b & _SIGN) else (b | _SIGN)
+    idx = np.arange(n)
+    key2 = np.empty(n, np.uint64)
+    idx2 = np.empty(n, np.int64)
+    nb = 1 << _RADIX_BITS
+    cnt = np.empty(nb, np.int64)
+    for shift in range(0, 64, _RADIX_BITS):
+        sh = np.uint64(shift)
+        cnt[:] = 0
+        for i in range(n):
+            cnt[np.int64((key[i] >> sh) & _RADIX_MASK)] += 1
+        if cnt.max() == n:
+            continue
+        t = 0
+        for d in range(nb):
+            c = cnt[d]
+            cnt[d] = t
+            t += c
+        for i in range(n):
+            d = np.int64((key[i] >> sh) & _RADIX_MASK)
+            pos = cnt[d]
+            cnt[d] = pos + 1
+            key2[pos] = key[i]
+            idx2[pos] = idx[i]
+        key, key2 = key2, key
+        idx, idx2 = idx2, idx
+    return idx
+
+
 @njit(cache=True)
 def _sorted_column(X, c):
-    """(order, values): argsort of column c of X and the column in that order."""
-    order = np.argsort(X[:, c])
+    """(order, values): a sorting permutation of column c of X (any order of
+    equal values: the counts below do not depend on it) and the sorted column."""
+    col = np.empty(X.shape[0])
+    for p in range(X.shape[0]):
+        col[p] = X[p, c]
+    order = _argsort_float(col)
     xs = np.empty(X.shape[0])
     for p in range(X.shape[0]):
-        xs[p] = X[order[p], c]
+        xs[p] = col[order[p]]
     return order, xs
 
 
@@ -658,42 +1302,50 @@ def _ranks2(X):
 
 
 @njit(cache=True)
-def marginal_counts_serial(X, radius, strict):
+def marginal_counts_serial(X, radius, strict, w, trial):
     """:func:`marginal_counts` on one thread, callable from jitted code."""
     n = X.shape[0]
     out = np.empty(n, np.int64)
     if X.shape[1] == 1:
         order, xs = _sorted_column(X, 0)
-        _sorted_range(xs, order, radius, strict, 0, n, out)
+        tab, lo, inv = value_index(xs)
+        _sorted_range(xs, order, radius, strict, 0, n, out, tab, lo, inv)
     elif X.shape[1] == 2:
         ox, xs, rx, ys, ry = _ranks2(X)
         b = np.empty((n, 4), np.int64)
-        _bounds2_range(xs, rx, ys, ry, radius, strict, 0, n, b)
+        _bounds2_range(xs, rx, ys, ry, radius, strict, 0, n, b, value_index(xs), value_index(ys))
         _rank_box_counts(ox, ry, b, out)
     else:
         _tree_count_range(build_tree(X), radius, strict, 0, n, out)
+    if w > 0:
+        window_correct(X, radius, strict, w, trial, out)
     return out
 
 
-def marginal_counts(X, radius, strict, threads):
+def marginal_counts(X, radius, strict, threads, w=0, trial=None):
     """For each row i of X: #{j != i : ||x_j - x_i||_max < radius[i]} if strict,
     else ``<=``; a zero radius always counts with ``<=`` (exact duplicates).
-    The counts are exact, so they do not depend on ``threads``."""
+    Rows j in i's Theiler window (``w``, ``trial``: see :func:`_excluded`) are
+    not counted. The counts are exact, so they do not depend on ``threads``."""
+    trial = _trial_ids(trial)
     if threads <= 1:
-        return marginal_counts_serial(X, radius, strict)
+        return marginal_counts_serial(X, radius, strict, w, trial)
     n = X.shape[0]
     out = np.empty(n, np.int64)
     chunks = chunk_bounds(n, 8 * threads)
     if X.shape[1] == 1:
         order, xs = _sorted_column(X, 0)
-        _sorted_par(xs, order, radius, strict, chunks, out)
+        tab, lo, inv = value_index(xs)
+        _sorted_par(xs, order, radius, strict, chunks, out, tab, lo, inv)
     elif X.shape[1] == 2:
         ox, xs, rx, ys, ry = _ranks2(X)
         b = np.empty((n, 4), np.int64)
-        _bounds2_par(xs, rx, ys, ry, radius, strict, chunks, b)
+        _bounds2_par(xs, rx, ys, ry, radius, strict, chunks, b, value_index(xs), value_index(ys))
         _rank_box_counts(ox, ry, b, out)
     else:
         _tree_count_par(build_tree(X), radius, strict, chunks, out)
+    if w > 0:
+        window_correct(X, radius, strict, w, trial, out)
     return out
 
 
@@ -733,37 +1385,66 @@ def ksg_local(algorithm, k, eps, dups, nx, ny):
 
 # -- Kozachenko-Leonenko ---------------------------------------------------------
 @njit(cache=True)
-def _kl_range(tree, k, start, stop, logr, kk):
+def _kl_range(tree, k, start, stop, logr, kk, P, w, trial):
     TP, oid, node_lo, node_hi, bmin, bmax, n_internal, L = tree
-    n = TP.shape[0]
     hd, hp, sn, sd = _scratch(k, L)
     leaf = _leaf_of(node_lo, n_internal, start)
     for q in range(start, stop):
         while q >= node_hi[leaf]:
             leaf += 1
-        _knn_one(TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd)
+        _knn_one(
+            TP, q, leaf, k, oid, node_lo, node_hi, bmin, bmax, n_internal, hd, hp, sn, sd, w, trial
+        )
         i = oid[q]
         e = hd[k - 1]
         kq = k
         if e == 0.0:
             # k or more exact duplicates: raise the order to the first distinct
-            # neighbour, k_i = m + 1 for m duplicates (-1 flags "none exists")
-            m = _duplicates(tree, q, sn)
-            if m >= n - 1:
+            # neighbour, k_i = m + 1 for m duplicates (-1 flags "none exists");
+            # the (m + 1)-th neighbour is the nearest one that is not a copy
+            e = _nearest_distinct(
+                TP, TP[q], node_lo, node_hi, bmin, bmax, n_internal, sn, sd, oid, i, w, trial
+            )
+            if e == np.inf:
                 logr[i] = 0.0
                 kk[i] = -1
                 continue
-            kq = m + 1
-            # the (m + 1)-th neighbour is the nearest one that is not a copy
-            e = _nearest_distinct(TP, TP[q], node_lo, node_hi, bmin, bmax, n_internal, sn, sd)
+            kq = _duplicates(tree, q, sn, P, w, trial) + 1
         logr[i] = np.log(2.0 * e)
         kk[i] = kq
 
 
 @njit(cache=True, parallel=True)
-def _kl_par(tree, k, chunks, logr, kk):
+def _kl_par(tree, k, chunks, logr, kk, P, w, trial):
     for c in prange(chunks.shape[0] - 1):
-        _kl_range(tree, k, chunks[c], chunks[c + 1], logr, kk)
+        _kl_range(tree, k, chunks[c], chunks[c + 1], logr, kk, P, w, trial)
+
+
+@njit(cache=True)
+def _grid_kl_range(grid, k, start, stop, logr, kk, w, trial):
+    """:func:`_kl_range` on the grid for points without k exact copies; a point
+    with them gets kk = 0 (the caller then redoes all points on the tree)."""
+    GP, gid, gcs, cstart, G, Rmin, Lmax, occ = grid
+    hd = np.empty(k)
+    hp = np.empty(k, np.int64)
+    cg = np.empty(27)
+    cf = np.empty(27, np.int64)
+    for q in range(start, stop):
+        _grid_knn_one(grid, q, k, hd, hp, w, trial, cg, cf)
+        i = gid[q]
+        e = hd[k - 1]
+        if e == 0.0:
+            logr[i] = 0.0
+            kk[i] = 0
+        else:
+            logr[i] = np.log(2.0 * e)
+            kk[i] = k
+
+
+@njit(cache=True, parallel=True)
+def _grid_kl_par(grid, k, chunks, logr, kk, w, trial):
+    for c in prange(chunks.shape[0] - 1):
+        _grid_kl_range(grid, k, chunks[c], chunks[c + 1], logr, kk, w, trial)
 
 
 @njit(cache=True)
@@ -787,18 +1468,30 @@ def kl_local(logr, kk, d):
     return out
 
 
-def kl_terms(X, k, threads):
+def kl_terms(X, k, threads, w=0, trial=None):
     """Per point: log(2 r_i), r_i the max-norm distance to the k_i-th neighbour,
     and k_i (k, or raised past exact duplicates; -1 if the point has no distinct
-    neighbour at all)."""
+    neighbour at all), neighbours outside the point's Theiler window (``w``,
+    ``trial``: see :func:`_excluded`). Grid search where it suits (no point
+    with k exact copies), else the k-d tree: the same values either way."""
+    trial = _trial_ids(trial)
     n = X.shape[0]
-    tree = build_tree(X)
     logr = np.empty(n)
     kk = np.empty(n, np.int64)
+    chunks = chunk_bounds(n, 8 * max(threads, 1))
+    grid = grid_suits(X)
+    if grid is not None:
+        if threads <= 1:
+            _grid_kl_range(grid, k, 0, n, logr, kk, w, trial)
+        else:
+            _grid_kl_par(grid, k, chunks, logr, kk, w, trial)
+        if kk.min() > 0:
+            return logr, kk
+    tree = build_tree(X)
     if threads <= 1:
-        _kl_range(tree, k, 0, n, logr, kk)
+        _kl_range(tree, k, 0, n, logr, kk, X, w, trial)
     else:
-        _kl_par(tree, k, chunk_bounds(n, 8 * threads), logr, kk)
+        _kl_par(tree, k, chunks, logr, kk, X, w, trial)
     return logr, kk
 
 
@@ -853,7 +1546,7 @@ def _columns(W, c0, c1, c2, c3):
 
 
 @njit(cache=True)
-def surrogate_value(A, B, C, perm, k, algorithm):
+def surrogate_value(A, B, C, perm, k, algorithm, w, trial):
     """KSG I(A; B[perm]) if C has no columns, else Frenzel-Pompe I(A; B[perm] | C),
     in nats, serially: the same kernels and sums as the estimator's own path."""
     n = A.shape[0]
@@ -866,39 +1559,43 @@ def surrogate_value(A, B, C, perm, k, algorithm):
             W[i, da + c] = B[perm[i], c]
         for c in range(dc):
             W[i, da + db + c] = C[i, c]
-    eps, epsx, epsy, dups = joint_knn_serial(W, k, da)
+    eps, epsx, epsy, dups = joint_knn_serial(W, k, da, w, trial)
     D = da + db + dc
     if dc == 0:
+        Bp = _columns(W, da, D, D, D)
         if algorithm == 1:
-            nx = marginal_counts_serial(A, eps, True)
-            ny = marginal_counts_serial(_columns(W, da, D, D, D), eps, True)
+            nx = marginal_counts_serial(A, eps, True, w, trial)
+            ny = marginal_counts_serial(Bp, eps, True, w, trial)
         else:
-            nx = marginal_counts_serial(A, epsx, False)
-            ny = marginal_counts_serial(_columns(W, da, D, D, D), epsy, False)
+            nx = marginal_counts_serial(A, epsx, False, w, trial)
+            ny = marginal_counts_serial(Bp, epsy, False, w, trial)
         return ksg_sum(algorithm, k, eps, dups, nx, ny)
-    nxz = marginal_counts_serial(_columns(W, 0, da, da + db, D), eps, True)
-    nyz = marginal_counts_serial(_columns(W, da, D, D, D), eps, True)
-    nz = marginal_counts_serial(C, eps, True)
+    nxz = marginal_counts_serial(_columns(W, 0, da, da + db, D), eps, True, w, trial)
+    nyz = marginal_counts_serial(_columns(W, da, D, D, D), eps, True, w, trial)
+    nz = marginal_counts_serial(C, eps, True, w, trial)
     return cmi_sum(k, eps, dups, nxz, nyz, nz)
 
 
 @njit(cache=True)
-def _null_serial(A, B, C, perms, k, algorithm, out):
+def _null_serial(A, B, C, perms, k, algorithm, out, w, trial):
     for r in range(perms.shape[0]):
-        out[r] = surrogate_value(A, B, C, perms[r], k, algorithm)
+        out[r] = surrogate_value(A, B, C, perms[r], k, algorithm, w, trial)
 
 
 @njit(cache=True, parallel=True)
-def _null_par(A, B, C, perms, k, algorithm, out):
+def _null_par(A, B, C, perms, k, algorithm, out, w, trial):
     for r in prange(perms.shape[0]):
-        out[r] = surrogate_value(A, B, C, perms[r], k, algorithm)
+        out[r] = surrogate_value(A, B, C, perms[r], k, algorithm, w, trial)
 
 
-def null_distribution(A, B, C, perms, k, algorithm, threads):
+def null_distribution(A, B, C, perms, k, algorithm, threads, w=0, trial=None):
     """surrogate_value for every row of ``perms``, one surrogate per thread at a
-    time (each computed serially, so the values do not depend on ``threads``)."""
+    time (each computed serially, so the values do not depend on ``threads``).
+    The Theiler window (``w``, ``trial``) is on the rows, which keep their time
+    steps: only B is reordered."""
     out = np.empty(perms.shape[0])
     if C is None:
         C = np.empty((A.shape[0], 0))
-    (_null_serial if threads <= 1 else _null_par)(A, B, C, perms, k, algorithm, out)
+    trial = _trial_ids(trial)
+    (_null_serial if threads <= 1 else _null_par)(A, B, C, perms, k, algorithm, out, w, trial)
     return out

@@ -33,6 +33,13 @@ other points strictly within eps_i in the (x, z), (y, z) and z spaces:
 Transfer entropy (Schreiber 2000) is this CMI of (target future, source
 history, target history). All values are differential, in the unit of
 ``base``: they may be negative.
+
+Theiler window (Theiler 1986, "Spurious dimension from correlation integrals
+applied to limited time-series data", Phys. Rev. A 34, 2427; JIDT's "dynamic
+correlation exclusion"): with ``theiler=w`` the rows j with |i - j| <= w (time
+steps of the same series) are left out of row i's neighbour search and of
+all its counts, so that temporally correlated samples do not pose as
+independent neighbours. psi(N) keeps the full N, as in JIDT.
 """
 
 from __future__ import annotations
@@ -112,6 +119,15 @@ class KSGEstimator(Estimator):
         of any column. Entropies are reported for the data as given,
         H(X) = H(X / s) + sum_j log s_j. ``False`` searches in the raw metric
         (NPEET, and JIDT with ``NORMALISE=false``, agree with it to 1e-13).
+    theiler : int, default 0
+        Theiler window w (dynamic correlation exclusion): for every row i the
+        rows j with 0 < |i - j| <= w, its neighbours in time, are excluded
+        from its k-NN search and from every count n_x, n_y, n_xz, ... (and
+        from its exact copies), for all measures. Rows are time steps: samples
+        of ``x``/``y``/``z``, the pairs (S_t, S_{t+lag}) of a PI (row t), the
+        embedded steps of a TE. 0 (the default) excludes only the point
+        itself: the plain estimators. Each row must keep at least k
+        candidates, i.e. N - min(N, 2 w + 1) >= k.
 
     Notes
     -----
@@ -180,8 +196,10 @@ class KSGEstimator(Estimator):
         seed: int = 0,
         n_jobs: int = 1,
         standardise: bool = True,
+        theiler: int = 0,
     ) -> None:
         self.k = k
+        self.theiler = theiler
         self.standardise = standardise
         if not isinstance(standardise, (bool, np.bool_)):
             raise TypeError(f"standardise must be True or False, got {standardise!r}")
@@ -197,15 +215,34 @@ class KSGEstimator(Estimator):
         self._noise = check_real(noise, "noise", minimum=0.0)
         self._seed = check_int(seed, "seed", minimum=0)
         self._threads = _check_threads(n_jobs)
+        self._theiler = check_int(theiler, "theiler", minimum=0)
 
     # -- helpers ------------------------------------------------------------
     def _thread_count(self) -> int:
         t = self._threads
         return numba.config.NUMBA_NUM_THREADS if t == -1 else t
 
-    def _check_n(self, n: int, what: str) -> None:
+    def _check_n(self, n: int, what: str, trial: np.ndarray | None = None) -> None:
         if n <= self._k:
             raise ValueError(f"k={self._k} needs at least {self._k + 1} samples in {what}, got {n}")
+        w = self._theiler
+        if w == 0 and trial is None:
+            return
+        longest = n
+        if trial is not None:
+            trial = np.asarray(trial)
+            if trial.shape != (n,):
+                raise ValueError(f"trial ids: expected shape ({n},), got {trial.shape}")
+            cut = np.flatnonzero(trial[1:] != trial[:-1]) + 1
+            if np.unique(trial[np.r_[0, cut]]).size != cut.size + 1:
+                raise ValueError("trial ids: the rows of each trial must be consecutive")
+            longest = int(np.diff(np.r_[0, cut, n]).max())
+        if n - min(longest, 2 * w + 1) < self._k:
+            raise ValueError(
+                f"theiler={w} leaves fewer than k={self._k} neighbour candidates for some "
+                f"rows of {what} ({n} rows; each row excludes up to 2 * theiler + 1 rows, "
+                "itself included): use a smaller window or more samples"
+            )
 
     def _standardised(self, A: np.ndarray) -> tuple[np.ndarray, float]:
         """A with each column centred and scaled to unit (population) variance
@@ -229,65 +266,96 @@ class KSGEstimator(Estimator):
         scale[scale == 0.0] = 1.0
         return A + (self._noise * scale) * rng.standard_normal(A.shape)
 
-    def _run(self, fn, *args):
+    def _run(self, fn, *args, **kw):
         """Call a kernel driver under the configured thread count."""
         threads = self._thread_count()
         if threads <= 1:
-            return fn(*args, 1)
+            return fn(*args, 1, **kw)
         old = numba.get_num_threads()
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
         try:
-            return fn(*args, threads)
+            return fn(*args, threads, **kw)
         finally:
             numba.set_num_threads(old)
 
-    def _ksg_parts(self, X: np.ndarray, Y: np.ndarray):
+    def _window(self, trial: np.ndarray | None) -> dict:
+        """Keyword arguments of the kernel drivers for the Theiler window:
+        ``w`` and ``trial``, one id per row (rows of a trial consecutive, in
+        time order; None: a single series). Time distance is the row distance
+        within a trial; rows of different trials are never excluded."""
+        return {"w": self._theiler, "trial": trial}
+
+    def _ksg_parts(self, X: np.ndarray, Y: np.ndarray, trial: np.ndarray | None = None):
         """Per-point eps, duplicate and marginal counts of KSG on (X, Y)."""
         n = X.shape[0]
-        self._check_n(n, "x and y")
+        self._check_n(n, "x and y", trial)
         k = self._k
+        win = self._window(trial)
         X, Y = self._std(X, Y)  # the arguments of the search, column by column
         Z = np.ascontiguousarray(np.hstack((X, Y)))
-        eps, epsx, epsy, dups = self._run(K.joint_knn, Z, k, X.shape[1])
+        eps, epsx, epsy, dups = self._run(K.joint_knn, Z, k, X.shape[1], **win)
         if self._algorithm == 1:
             rx, ry, strict = eps, eps, True
         else:
             rx, ry, strict = epsx, epsy, False
-        nx = self._run(K.marginal_counts, X, rx, strict)
-        ny = self._run(K.marginal_counts, Y, ry, strict)
+        nx = self._run(K.marginal_counts, X, rx, strict, **win)
+        ny = self._run(K.marginal_counts, Y, ry, strict, **win)
         _warn_atoms(eps, k, stacklevel=6)
         return self._algorithm, k, eps, dups, nx, ny
 
-    def _cmi_parts(self, X: np.ndarray, Y: np.ndarray, Z: np.ndarray, what: str = "x, y and z"):
+    def _cmi_parts(
+        self,
+        X: np.ndarray,
+        Y: np.ndarray,
+        Z: np.ndarray,
+        what: str = "x, y and z",
+        trial: np.ndarray | None = None,
+    ):
         """Per-point eps, duplicate counts and n_xz, n_yz, n_z of Frenzel-Pompe."""
-        self._check_n(X.shape[0], what)
+        self._check_n(X.shape[0], what, trial)
         k = self._k
+        win = self._window(trial)
         X, Y, Z = self._std(X, Y, Z)
         W = np.ascontiguousarray(np.hstack((X, Y, Z)))
-        eps, _, _, dups = self._run(K.joint_knn, W, k, X.shape[1])
-        nxz = self._run(K.marginal_counts, np.ascontiguousarray(np.hstack((X, Z))), eps, True)
-        nyz = self._run(K.marginal_counts, np.ascontiguousarray(np.hstack((Y, Z))), eps, True)
-        nz = self._run(K.marginal_counts, Z, eps, True)
+        eps, _, _, dups = self._run(K.joint_knn, W, k, X.shape[1], **win)
+        XZ = np.ascontiguousarray(np.hstack((X, Z)))
+        YZ = np.ascontiguousarray(np.hstack((Y, Z)))
+        nxz = self._run(K.marginal_counts, XZ, eps, True, **win)
+        nyz = self._run(K.marginal_counts, YZ, eps, True, **win)
+        nz = self._run(K.marginal_counts, Z, eps, True, **win)
         _warn_atoms(eps, k, stacklevel=6)
         return k, eps, dups, nxz, nyz, nz
 
-    def _cmi(self, X: np.ndarray, Y: np.ndarray, Z: np.ndarray, what: str = "x, y and z") -> float:
-        return float(K.cmi_sum(*self._cmi_parts(X, Y, Z, what)))
+    def _cmi(
+        self,
+        X: np.ndarray,
+        Y: np.ndarray,
+        Z: np.ndarray,
+        what: str = "x, y and z",
+        trial: np.ndarray | None = None,
+    ) -> float:
+        return float(K.cmi_sum(*self._cmi_parts(X, Y, Z, what, trial)))
 
     def _te_xyz(self, src: np.ndarray, tgt: np.ndarray, k: int, l: int, lag: int):
         """(future, source history, target history) of the once-jittered series."""
         fut, past, source = self._te_arrays(self._jitter(src, 1), self._jitter(tgt, 0), k, l, lag)
         return fut, source, past
 
-    def _ksg(self, X: np.ndarray, Y: np.ndarray) -> float:
-        return float(K.ksg_sum(*self._ksg_parts(X, Y)))
+    def _ksg(self, X: np.ndarray, Y: np.ndarray, trial: np.ndarray | None = None) -> float:
+        return float(K.ksg_sum(*self._ksg_parts(X, Y, trial)))
 
-    def _kl_parts(self, X: np.ndarray):
+    def _kl_parts(self, X: np.ndarray, trial: np.ndarray | None = None):
         n, d = X.shape
-        self._check_n(n, "x")
+        self._check_n(n, "x", trial)
         X, shift = self._standardised(self._jitter(X, 0))
-        logr, kk = self._run(K.kl_terms, X, self._k)
+        logr, kk = self._run(K.kl_terms, X, self._k, **self._window(trial))
         if kk.min() < 0:
+            if self._theiler:
+                raise ValueError(
+                    f"x: some sample equals every sample outside its Theiler window "
+                    f"(theiler={self._theiler}), so its differential entropy is -inf; "
+                    "pass noise > 0, a smaller window or use a discrete estimator"
+                )
             raise ValueError(
                 "x: all samples are identical, so its differential entropy is -inf; "
                 "pass noise > 0 or use a discrete estimator"
@@ -369,4 +437,6 @@ class KSGEstimator(Estimator):
 
     def _null_distribution(self, A, B, C, perms: np.ndarray) -> np.ndarray:
         # one jitted call; surrogates run in parallel (n_jobs), each serially
-        return self._run(K.null_distribution, A, B, C, perms, self._k, self._algorithm)
+        return self._run(
+            K.null_distribution, A, B, C, perms, self._k, self._algorithm, w=self._theiler
+        )
