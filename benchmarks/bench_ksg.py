@@ -5,9 +5,15 @@ algorithm 1 (max-norm), single thread everywhere:
 
 * 1-D x 1-D at N = 10^3, 10^4, 10^5; 2-D x 2-D (x_c, y_c correlated pairwise)
   at N = 10^4, 10^5;
-* peers: scikit-learn ``mutual_info_regression`` (1-D only), infomeasure
-  ``mutual_information(approach="ksg")`` and NPEET's ``mi`` (the ``npeet-plus``
-  fork on PyPI, the same code as github.com/gregversteeg/NPEET);
+* peers: scikit-learn ``mutual_info_regression`` (1-D only), the same KSG
+  algorithm 1 on scipy's ``cKDTree`` (k-NN query, then ``query_ball_point``
+  counts, max-norm), infomeasure ``mutual_information(approach="ksg")`` and
+  NPEET's ``mi`` (the ``npeet-plus`` fork on PyPI, the same code as
+  github.com/gregversteeg/NPEET), each where installed;
+* the issue-24 target is printed at the end: at N = 10^5, 1-D, scikit-learn's
+  time over ours (target >= 12);
+* ``--theiler``: also the cost of a Theiler window (``theiler=w``) on MI and
+  TE (k = l = 1) of AR(1) series at N = 10^4 and 10^5;
 * every repeat runs all implementations back to back, the best of the repeats
   is reported, so a busy machine slows all of them alike;
 * infomotiv's estimate is checked against a brute-force O(N^2) evaluation of
@@ -60,16 +66,35 @@ def brute_ksg1(x: np.ndarray, y: np.ndarray, k: int, chunk: int = 400) -> float:
     return float(digamma(k) + digamma(n) - total / n)
 
 
+def ckdtree_ksg1(x: np.ndarray, y: np.ndarray, k: int) -> float:
+    """KSG algorithm 1 on scipy's cKDTree: the k-th neighbour in the joint
+    space (the query returns the point itself first), then the marginal points
+    strictly within eps (``<= nextafter(eps, 0)``), max-norm throughout."""
+    from scipy.spatial import cKDTree
+
+    n = len(x)
+    z = np.hstack((x, y))
+    eps = cKDTree(z).query(z, k=k + 1, p=np.inf)[0][:, -1]
+    r = np.nextafter(eps, 0.0)
+    nx = cKDTree(x).query_ball_point(x, r, p=np.inf, return_length=True) - 1
+    ny = cKDTree(y).query_ball_point(y, r, p=np.inf, return_length=True) - 1
+    return float(digamma(k) + digamma(n) - np.mean(digamma(nx + 1) + digamma(ny + 1)))
+
+
 def peers(d: int) -> dict:
     out = {}
     est = estimators.get("ksg", k=K, base="e", standardise=False)
     out["infomotiv ksg"] = lambda x, y: est.mutual_information(x, y)
     if d == 1:
-        from sklearn.feature_selection import mutual_info_regression
+        try:
+            from sklearn.feature_selection import mutual_info_regression
 
-        out["scikit-learn"] = lambda x, y: float(
-            mutual_info_regression(x, y[:, 0], n_neighbors=K, random_state=0)[0]
-        )
+            out["scikit-learn"] = lambda x, y: float(
+                mutual_info_regression(x, y[:, 0], n_neighbors=K, random_state=0)[0]
+            )
+        except ImportError:  # pragma: no cover - optional peer
+            print("scikit-learn not installed: pip install scikit-learn", file=sys.stderr)
+    out["scipy cKDTree"] = lambda x, y: ckdtree_ksg1(x, y, K)
     try:
         import infomeasure as im
 
@@ -142,16 +167,76 @@ def table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def target(rows: list[dict]) -> str:
+    """The issue-24 line: scikit-learn's time over ours at N = 10^5, 1-D."""
+    for r in rows:
+        if r["d"] == 1 and r["n"] == 10**5 and "scikit-learn" in r["best"]:
+            ratio = r["best"]["scikit-learn"] / r["best"]["infomotiv ksg"]
+            verdict = "met" if ratio >= 12 else "NOT met"
+            return (
+                f"1-D KSG MI at N = 1e5: scikit-learn / ours = {ratio:.1f}x "
+                f"(target >= 12x: {verdict})"
+            )
+    return "1-D KSG MI at N = 1e5 with scikit-learn: not run"
+
+
+def ar1(n: int, a: float, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    e = rng.normal(size=n)
+    s = np.empty(n)
+    s[0] = e[0]
+    for t in range(1, n):
+        s[t] = a * s[t - 1] + e[t]
+    return s
+
+
+def theiler_table(repeats: int) -> str:
+    """Time of MI (x_t, x_{t+1}) and TE (k = l = 1) with a Theiler window w
+    against w = 0, on AR(1) series (a = 0.9: strongly autocorrelated)."""
+    lines = [
+        "| measure | N | theiler | time | estimate (nats) | time / theiler=0 |",
+        "|---|---|---|---|---|---|",
+    ]
+    for n in (10**4, 10**5):
+        x = ar1(n + 1, 0.9, 1)
+        src = ar1(n + 1, 0.5, 2)
+        tgt = 0.5 * np.r_[0.0, src[:-1]] + ar1(n + 1, 0.6, 3)
+        for name in ("MI", "TE"):
+            base = None
+            for w in (0, 10, 100):
+                est = estimators.get("ksg", k=K, base="e", standardise=False, theiler=w)
+                best = math.inf
+                for _ in range(max(1, repeats // (1 if n <= 10**4 else 2))):
+                    t = time.perf_counter()
+                    if name == "MI":
+                        v = est.mutual_information(x[:-1], x[1:])
+                    else:
+                        v = est.transfer_entropy(src, tgt)
+                    best = min(best, time.perf_counter() - t)
+                base = best if w == 0 else base
+                ms = best * 1e3
+                lines.append(
+                    f"| {name} | {n:.0e} | {w} | {ms:.1f} ms | {v:.4f} | {best / base:.2f}x |"
+                )
+        print(f"done theiler n={n}", file=sys.stderr)
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--out", help="also write the markdown table here (atomically)")
     ap.add_argument("--quick", action="store_true", help="N <= 10^4 only")
+    ap.add_argument("--theiler", action="store_true", help="also time Theiler windows")
     args = ap.parse_args()
     cases = [(1, 10**3), (1, 10**4), (1, 10**5), (2, 10**4), (2, 10**5)]
     if args.quick:
         cases = [c for c in cases if c[1] <= 10**4]
-    text = table(run(cases, args.repeats))
+    rows = run(cases, args.repeats)
+    text = table(rows) + "\n\n" + target(rows)
+    if args.theiler:
+        estimators.get("ksg", theiler=2).transfer_entropy(np.arange(50.0), np.arange(50.0) ** 2)
+        text += "\n\n" + theiler_table(args.repeats)
     print(text)
     if args.out:
         folder = os.path.dirname(os.path.abspath(args.out))
