@@ -19,6 +19,11 @@
   surrogates on the same estimator; infomeasure ``statistical_test(method=
   "permutation_test")``; JIDT ``computeSignificance``), one run each.
 
+* ``--theiler W``: only the Theiler-window table: MI of (x_t, x_{t+1}) for an
+  AR(1) series (a = 0.9) and TE (k = l = 1) of the coupled AR(1) pair, at
+  N = 10^4 and 10^5, infomotiv ``theiler=W`` against JIDT ``DYN_CORR_EXCL=W``
+  (MutualInfoCalculatorMultiVariateKraskov1, TransferEntropyCalculatorKraskov).
+
 Run ``python benchmarks/bench_ksg_depth.py [--out table.md]``; estimates in nats.
 """
 
@@ -240,13 +245,103 @@ def significance_rows(jar: str | None, n_obs: int = 1000, n_sur: int = 1000) -> 
     return "\n".join(lines)
 
 
+def _jidt_window(jar: str | None, w: int):
+    """(mi, te) callables on JIDT with DYN_CORR_EXCL = w, or None."""
+    if _jidt(jar) is None:  # starts the JVM
+        return None
+    import jpype
+
+    pkg = jpype.JPackage("infodynamics.measures.continuous.kraskov")
+    col = jpype.JArray(jpype.JDouble, 2)
+    row = jpype.JArray(jpype.JDouble, 1)
+
+    def configure(calc):
+        for key, value in (("k", K), ("NORMALISE", "false"), ("NOISE_LEVEL_TO_ADD", 0)):
+            calc.setProperty(key, str(value))
+        calc.setProperty("NUM_THREADS", "1")
+        calc.setProperty("DYN_CORR_EXCL", str(w))
+        return calc
+
+    def mi(x):
+        calc = configure(pkg.MutualInfoCalculatorMultiVariateKraskov1())
+        calc.initialise(1, 1)
+        calc.setObservations(col(x[:-1, None]), col(x[1:, None]))
+        return float(calc.computeAverageLocalOfObservations())
+
+    def te(src, tgt):
+        calc = configure(pkg.TransferEntropyCalculatorKraskov())
+        calc.initialise(1)
+        calc.setObservations(row(src), row(tgt))
+        return float(calc.computeAverageLocalOfObservations())
+
+    return mi, te
+
+
+def _ar1(n: int, a: float, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    e = rng.normal(size=n)
+    x = np.empty(n)
+    x[0] = e[0]
+    for t in range(1, n):
+        x[t] = a * x[t - 1] + e[t]
+    return x
+
+
+def theiler_rows(jar: str | None, w: int, repeats: int) -> str:
+    """infomotiv theiler=w against JIDT DYN_CORR_EXCL=w, MI and TE, back to back."""
+    jidt = _jidt_window(jar, w)
+    est = estimators.get("ksg", k=K, base="e", standardise=False, theiler=w)
+    lines = [
+        f"| measure (theiler = {w}) | N | infomotiv ksg | JIDT | JIDT / ours | |ours - JIDT| |",
+        "|---|---|---|---|---|---|",
+    ]
+    for n in (10**4, 10**5):
+        x = _ar1(n + 1, 0.9, 1)
+        (src, tgt), _ = te_data(n + 1, seed=2)
+        for name in ("MI", "TE"):
+            if name == "MI":
+                impls = {"ours": partial(est.mutual_information, x[:-1], x[1:])}
+                if jidt is not None:
+                    impls["JIDT"] = partial(jidt[0], x)
+            else:
+                impls = {"ours": partial(est.transfer_entropy, src, tgt)}
+                if jidt is not None:
+                    impls["JIDT"] = partial(jidt[1], src, tgt)
+            for f in impls.values():
+                f()  # warm-up (compilation, JVM JIT)
+            best = dict.fromkeys(impls, math.inf)
+            value = {}
+            for _ in range(repeats if n <= 10**4 else max(1, repeats // 2)):
+                for key, f in impls.items():
+                    t = time.perf_counter()
+                    value[key] = f()
+                    best[key] = min(best[key], time.perf_counter() - t)
+            ours = f"{best['ours'] * 1e3:.1f} ms ({value['ours']:.6f})"
+            if jidt is None:
+                lines.append(f"| {name} | {n:.0e} | {ours} | not run | - | - |")
+                continue
+            jt = f"{best['JIDT'] * 1e3:.1f} ms ({value['JIDT']:.6f})"
+            ratio = best["JIDT"] / best["ours"]
+            diff = abs(value["ours"] - value["JIDT"])
+            lines.append(f"| {name} | {n:.0e} | {ours} | {jt} | {ratio:.1f}x | {diff:.1e} |")
+        print(f"done theiler n={n}", file=sys.stderr)
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=4)
     ap.add_argument("--out", help="also write the markdown table here (atomically)")
     ap.add_argument("--quick", action="store_true", help="N = 10^4 only")
     ap.add_argument("--jidt-jar", help="path of infodynamics.jar (default: idtxl's copy)")
+    ap.add_argument("--theiler", type=int, help="only the Theiler-window table, window W")
     args = ap.parse_args()
+    if args.theiler is not None:
+        text = theiler_rows(args.jidt_jar, args.theiler, args.repeats)
+        print(text)
+        if args.out:
+            write_text(args.out, text + "\n")
+        return
     sizes = [10**4] if args.quick else [10**4, 10**5]
     cases = [(m, n) for m in ("cmi", "te") for n in sizes]
     text = table(run(cases, args.repeats, args.jidt_jar))

@@ -328,6 +328,7 @@ def test_registered_and_params():
         "seed": 0,
         "n_jobs": 1,
         "standardise": True,
+        "theiler": 0,
     }
 
 
