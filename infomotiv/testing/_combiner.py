@@ -15,7 +15,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..combiners import Combiner
-from ._common import check_params_round_trip, raises
+from ._common import check_params_round_trip, conformance_check, raises
 
 __all__ = ["check_combiner", "combiner_checks", "COMBINER_CHECKS"]
 
@@ -27,6 +27,7 @@ def _rewards(n: int = 12, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     return rng.uniform(-50.0, 200.0, n), rng.uniform(0.0, 1.0, n)
 
 
+@conformance_check
 def check_is_combiner(make: Factory) -> None:
     c = make()
     assert isinstance(c, Combiner), f"{c!r} does not derive from Combiner"
@@ -34,6 +35,7 @@ def check_is_combiner(make: Factory) -> None:
     assert c.weight_name in ("beta", "gamma"), f"weight_name {c.weight_name!r}"
 
 
+@conformance_check
 def check_weight(make: Factory) -> None:
     c = make()
     for batch in (0, 1, 10, 1000):
@@ -42,12 +44,17 @@ def check_weight(make: Factory) -> None:
     assert make().weight(7) == c.weight(7), "weight is not a function of the batch"
 
 
+@conformance_check
 def check_vectorised(make: Factory) -> None:
     c = make()
     ex, inn = _rewards()
     out = c(ex, inn, batch=3)
-    assert isinstance(out, np.ndarray) and out.shape == ex.shape, type(out)
-    assert out.dtype == np.float64 and np.isfinite(out).all()
+    assert isinstance(out, np.ndarray) and out.shape == ex.shape, (
+        f"arrays in gave {type(out).__name__} of shape {np.shape(out)}, not {ex.shape}"
+    )
+    assert out.dtype == np.float64 and np.isfinite(out).all(), (
+        f"arrays in gave dtype {out.dtype} (must be float64, finite)"
+    )
     one = [c(float(a), float(b), batch=3) for a, b in zip(ex, inn, strict=True)]
     assert all(isinstance(v, float) for v in one), "scalars in must give a float"
     np.testing.assert_allclose(out, one, rtol=1e-14, atol=0, err_msg="array != element-wise")
@@ -56,6 +63,7 @@ def check_vectorised(make: Factory) -> None:
     np.testing.assert_allclose(broadcast, same, rtol=1e-14, err_msg="scalar r_in not broadcast")
 
 
+@conformance_check
 def check_inputs_unchanged(make: Factory) -> None:
     ex, inn = _rewards(seed=1)
     ex0, inn0 = ex.copy(), inn.copy()
@@ -63,6 +71,7 @@ def check_inputs_unchanged(make: Factory) -> None:
     assert np.array_equal(ex, ex0) and np.array_equal(inn, inn0), "the combiner changed its input"
 
 
+@conformance_check
 def check_bad_input(make: Factory) -> None:
     c = make()
     ex, inn = _rewards(seed=2)
@@ -76,6 +85,7 @@ def check_bad_input(make: Factory) -> None:
     raises((TypeError, ValueError), lambda: c(ex, inn, batch=1.5), "fractional batch")
 
 
+@conformance_check
 def check_picklable(make: Factory) -> None:
     c = make()
     back = pickle.loads(pickle.dumps(c))

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from ..experiments.engines import Engine
-from ._common import check_params_round_trip
+from ._common import check_params_round_trip, conformance_check
 
 __all__ = ["check_engine", "engine_checks", "ENGINE_CHECKS"]
 
@@ -34,12 +34,14 @@ def fails_on_three(x: int) -> int:
     return x * x
 
 
+@conformance_check
 def check_is_engine(make: Factory) -> None:
     eng = make()
     assert isinstance(eng, Engine), f"{eng!r} does not derive from Engine"
     check_params_round_trip(eng)
 
 
+@conformance_check
 def check_maps_every_item_once(make: Factory) -> None:
     items = [5, 1, 4, 1, 0, 7, 2]
     got = list(make().map_unordered(square, items))
@@ -51,11 +53,13 @@ def check_maps_every_item_once(make: Factory) -> None:
         assert r == items[i] ** 2, f"item {i}: result {r}, expected {items[i] ** 2}"
 
 
+@conformance_check
 def check_empty_and_single(make: Factory) -> None:
     assert list(make().map_unordered(square, [])) == [], "no items must yield nothing"
     assert list(make().map_unordered(square, [6])) == [(0, 36)]
 
 
+@conformance_check
 def check_error_reaches_caller(make: Factory) -> None:
     try:
         list(make().map_unordered(fails_on_three, [1, 2, 3, 4]))

@@ -13,11 +13,13 @@ raising ``AssertionError`` on failure. :func:`check_estimator` runs them all;
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable
 
 import numpy as np
 
 from ..estimators.base import Estimator
+from ._common import check_params_round_trip, conformance_check, get_params
 from ._common import raises as _raises
 
 __all__ = ["check_estimator", "estimator_checks", "ESTIMATOR_CHECKS"]
@@ -44,16 +46,18 @@ def _series(n: int = 600, seed: int = 1, d: int = 1) -> np.ndarray:
     return s[:, 0] if d == 1 else s
 
 
+@conformance_check
 def check_is_estimator(make: Factory) -> None:
     est = make()
     assert isinstance(est, Estimator), f"{est!r} does not derive from Estimator"
-    params = est.get_params()
-    assert isinstance(params, dict)
+    params = check_params_round_trip(est)
     clone = type(est)(**params)
-    assert clone.get_params() == params, "get_params() does not round-trip"
-    assert repr(est).startswith(type(est).__name__)
+    assert get_params(clone) == params, (
+        f"get_params() does not round-trip: {get_params(clone)} != {params}"
+    )
 
 
+@conformance_check
 def check_returns_finite_floats(make: Factory) -> None:
     est = make()
     d = _d(est)
@@ -63,17 +67,21 @@ def check_returns_finite_floats(make: Factory) -> None:
         est.mutual_information(x, y),
         est.predictive_information(_series(d=d)),
     ):
-        assert isinstance(value, float), f"expected float, got {type(value)}"
+        assert isinstance(value, float), f"expected float, got {type(value).__name__}"
         assert math.isfinite(value), f"non-finite result {value}"
 
 
+@conformance_check
 def check_deterministic(make: Factory) -> None:
     est = make()
     s = _series(d=_d(est))
-    assert make().predictive_information(s) == make().predictive_information(s)
-    assert est.predictive_information(s) == est.predictive_information(s)
+    a, b = make().predictive_information(s), make().predictive_information(s)
+    assert a == b, f"two estimators made alike give {a!r} and {b!r} on the same data"
+    a, b = est.predictive_information(s), est.predictive_information(s)
+    assert a == b, f"one estimator gives {a!r}, then {b!r} on the same data"
 
 
+@conformance_check
 def check_mi_symmetric(make: Factory) -> None:
     est = make()
     d = _d(est)
@@ -83,6 +91,7 @@ def check_mi_symmetric(make: Factory) -> None:
     assert math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12), f"I(X;Y)={a} != I(Y;X)={b}"
 
 
+@conformance_check
 def check_pi_is_lagged_mi(make: Factory) -> None:
     est = make()
     d = _d(est)
@@ -90,9 +99,12 @@ def check_pi_is_lagged_mi(make: Factory) -> None:
     for lag in (1, 3):
         pi = est.predictive_information(s, lag=lag)
         mi = est.mutual_information(s[:-lag], s[lag:])
-        assert math.isclose(pi, mi, rel_tol=1e-9, abs_tol=1e-12), (lag, pi, mi)
+        assert math.isclose(pi, mi, rel_tol=1e-9, abs_tol=1e-12), (
+            f"PI at lag {lag} = {pi} != MI(s[:-lag], s[lag:]) = {mi}"
+        )
 
 
+@conformance_check
 def check_dependence_detected(make: Factory) -> None:
     est = make()
     d = _d(est)
@@ -103,20 +115,24 @@ def check_dependence_detected(make: Factory) -> None:
     assert dep > indep, f"PI of AR(1) {dep} not above MI of independent data {indep}"
 
 
+@conformance_check
 def check_units(make: Factory) -> None:
     est = make()
     d = _d(est)
     if getattr(est, "normalise", False):
         return
-    params = est.get_params()
+    params = get_params(est)
     if "base" not in params:
         return
     s = _series(d=d)
     bits = type(est)(**{**params, "base": 2}).predictive_information(s)
     nats = type(est)(**{**params, "base": "e"}).predictive_information(s)
-    assert math.isclose(bits * math.log(2), nats, rel_tol=1e-9, abs_tol=1e-12), (bits, nats)
+    assert math.isclose(bits * math.log(2), nats, rel_tol=1e-9, abs_tol=1e-12), (
+        f"base=2 gives {bits} bits, base='e' {nats} nats: not {bits} * log 2"
+    )
 
 
+@conformance_check
 def check_one_d_equals_column(make: Factory) -> None:
     est = make()
     d = _d(est)
@@ -124,9 +140,11 @@ def check_one_d_equals_column(make: Factory) -> None:
         _raises(ValueError, lambda: est.entropy(_data(seed=6)), "1-D data")
         return
     x = _data(seed=6)
-    assert math.isclose(est.entropy(x), est.entropy(x.reshape(-1, 1)), rel_tol=1e-12)
+    a, b = est.entropy(x), est.entropy(x.reshape(-1, 1))
+    assert math.isclose(a, b, rel_tol=1e-12), f"H of 1-D x = {a} != H of x as a column = {b}"
 
 
+@conformance_check
 def check_bad_input(make: Factory) -> None:
     est = make()
     d = _d(est)
@@ -148,13 +166,14 @@ def check_bad_input(make: Factory) -> None:
     _raises(ValueError, lambda: est.predictive_information(good[:3], lag=2), "T < lag + 2")
     _raises(TypeError, lambda: est.entropy(np.array(["a", "b", "c"])), "string data")
     _raises(TypeError, lambda: est.entropy(np.array([1 + 1j, 2j, 3])), "complex data")
-    # the message names the argument
+    # the message names the argument (as a word: "array" does not name y)
     try:
         est.mutual_information(good, nan)
     except ValueError as e:
-        assert "y" in str(e), f"message does not name y: {e}"
+        assert re.search(r"\by\b", str(e)), f"message does not name y: {e}"
 
 
+@conformance_check
 def check_integer_input(make: Factory) -> None:
     est = make()
     d = _d(est)
@@ -163,7 +182,9 @@ def check_integer_input(make: Factory) -> None:
         x = np.column_stack([np.arange(50) % (7 + j) for j in range(d)])
     a = est.entropy(x)
     b = est.entropy(x.astype(float))
-    assert math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-12), (a, b)
+    assert math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-12), (
+        f"H of integer data = {a} != H of the same data as floats = {b}"
+    )
 
 
 ESTIMATOR_CHECKS: tuple[Callable[[Factory], None], ...] = (

@@ -14,7 +14,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..tasks.base import Episode, Task
-from ._common import check_params_round_trip, raises
+from ._common import check_params_round_trip, conformance_check, raises
 
 __all__ = ["check_task", "task_checks", "TASK_CHECKS"]
 
@@ -33,6 +33,7 @@ def _same(a: Episode, b: Episode) -> bool:
     return a.r_ex == b.r_ex and np.array_equal(a.sensors, b.sensors)
 
 
+@conformance_check
 def check_is_task(make: Factory) -> None:
     task = make()
     assert isinstance(task, Task), f"{task!r} does not derive from Task"
@@ -46,24 +47,35 @@ def check_is_task(make: Factory) -> None:
     assert ranges.shape == (len(names), 2), f"sensor_ranges has shape {ranges.shape}"
     assert np.isfinite(ranges).all() and (ranges[:, 0] < ranges[:, 1]).all(), ranges
     cols = task.intrinsic_columns
-    assert cols and all(0 <= c < len(names) for c in cols), f"intrinsic_columns {cols}"
+    assert cols and all(0 <= c < len(names) for c in cols), (
+        f"intrinsic_columns {cols} are not columns of the {len(names)} sensors"
+    )
     est, params = task.irf_estimator
-    assert isinstance(est, str) and isinstance(params, dict), task.irf_estimator
+    assert isinstance(est, str) and isinstance(params, dict), (
+        f"irf_estimator {task.irf_estimator!r} is not (name, params)"
+    )
 
 
+@conformance_check
 def check_episode(make: Factory) -> None:
     task = make()
     for theta in _thetas(task):
         ep = task.evaluate(theta, seed=0)
         assert isinstance(ep, Episode), f"evaluate returned {type(ep).__name__}"
-        assert isinstance(ep.r_ex, float) and math.isfinite(ep.r_ex), ep.r_ex
+        assert isinstance(ep.r_ex, float) and math.isfinite(ep.r_ex), (
+            f"r_ex {ep.r_ex!r} is not a finite float"
+        )
         s = ep.sensors
-        assert isinstance(s, np.ndarray) and s.dtype == np.float64, type(s)
-        assert s.shape == (task.horizon, len(task.sensor_names)), s.shape
+        assert isinstance(s, np.ndarray) and s.dtype == np.float64, (
+            f"sensors are {type(s).__name__} of dtype {getattr(s, 'dtype', None)}, not float64"
+        )
+        want = (task.horizon, len(task.sensor_names))
+        assert s.shape == want, f"sensors have shape {s.shape}, not (horizon, sensors) {want}"
         assert np.isfinite(s).all(), "sensor stream holds NaN or inf"
-        assert isinstance(ep.info, dict)
+        assert isinstance(ep.info, dict), f"info is {type(ep.info).__name__}, not a dict"
 
 
+@conformance_check
 def check_deterministic(make: Factory) -> None:
     theta = _thetas(make(), seed=1)[1]
     a, b = make(), make()
@@ -71,16 +83,18 @@ def check_deterministic(make: Factory) -> None:
     assert _same(a.evaluate(theta, seed=3), a.evaluate(theta, seed=3)), "repeat differs"
 
 
+@conformance_check
 def check_batch_equals_rows(make: Factory) -> None:
     task = make()
     thetas = _thetas(task, rows=3, seed=2)
     seeds = [0, 5, 7]
     batch = task.evaluate_batch(thetas, seeds)
-    assert len(batch) == 3
+    assert len(batch) == 3, f"evaluate_batch of 3 rows returned {len(batch)} episodes"
     for theta, s, ep in zip(thetas, seeds, batch, strict=True):
         assert _same(ep, task.evaluate(theta, seed=s)), "evaluate_batch != evaluate row by row"
 
 
+@conformance_check
 def check_caller_owns_theta(make: Factory) -> None:
     task = make()
     thetas = _thetas(task, rows=2, seed=4)
@@ -90,6 +104,7 @@ def check_caller_owns_theta(make: Factory) -> None:
     assert np.array_equal(thetas, before), "evaluate changed the caller's theta"
 
 
+@conformance_check
 def check_bad_theta(make: Factory) -> None:
     task = make()
     n = task.n_params
