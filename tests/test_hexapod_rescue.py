@@ -16,6 +16,8 @@ from infomotiv import experiments, tasks
 from infomotiv.tasks import _hexapod_kernels as hk
 from infomotiv.tasks import hexapod_models as hm
 
+from .reference_hexapod import LPZ
+
 
 @pytest.fixture(scope="module")
 def rescue():
@@ -83,8 +85,13 @@ def test_servo_kernel_against_formula():
 
 
 def _reference_episode(task, theta, seed):
-    """The rescue episode written out in plain numpy and MuJoCo calls (no kernel)."""
-    c = hm.RESCUE
+    """The rescue episode written out in plain numpy and MuJoCo calls (no kernel).
+
+    Servo and noise constants from the hand-written LpzRobots table
+    (tests/reference_hexapod.py), not from ``hm.RESCUE``: a wrong constant in
+    the package then differs from the reference instead of moving both sides.
+    """
+    c = LPZ
     m = mujoco.MjModel.from_xml_string(hm.rescue_xml(task.wall_height, task.trap_radius))
     d = mujoco.MjData(m)
     mujoco.mj_forward(m, d)
@@ -103,10 +110,10 @@ def _reference_episode(task, theta, seed):
     rec = []
     for t in range(task.horizon):
         target = np.concatenate([lim * np.tanh(W @ s + v), np.zeros(6)])
-        half = np.concatenate([lim, np.full(6, c["ankle_limit"])])
+        half = np.concatenate([lim, np.full(6, c["tebia_limit"])])
         gain = np.array([c["hip_gain"]] * 12 + [c["ankle_gain"]] * 6)
-        power = np.array([c["hip_power"]] * 12 + [c["ankle_power"]] * 6)
-        damp = np.array([c["hip_damp"]] * 12 + [c["ankle_damp"]] * 6)
+        power = np.array([c["hip_power"]] * 12 + [c["tebia_power"]] * 6)
+        damp = np.array([c["hip_damp"]] * 12 + [c["tebia_damping"]] * 6)
         for _ in range(2):
             e = target - d.qpos[hips + ankles]
             vel = np.clip(gain * e, -np.abs(e) / m.opt.timestep, np.abs(e) / m.opt.timestep)
