@@ -5,7 +5,7 @@ import math
 import numba
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -56,13 +56,12 @@ def test_corrections_equal_infomeasure_on_same_counts(c, correction):
     assert ours == pytest.approx(ref, abs=1e-10)
 
 
-@settings(max_examples=20)
+@settings(max_examples=100)  # cheap: a few ms an example
 @given(codes, st.sampled_from(["none", "miller-madow", "grassberger"]))
 def test_corrected_mi_and_pi_equal_infomeasure(c, correction):
     im = pytest.importorskip("infomeasure")
     est = codes_est(6, correction=correction)
-    if len(c) < 3:
-        return
+    assume(len(c) >= 3)
     ref = im.mutual_information(c[:-1], c[1:], approach=IM_NAMES[correction], base="e")
     assert est.predictive_information(c) == pytest.approx(ref, abs=1e-10)
     assert est.mutual_information(c[:-1], c[1:]) == pytest.approx(ref, abs=1e-10)
@@ -155,7 +154,7 @@ def test_local_values_convert_units():
 
 
 # -- CMI, TE, block PI against references and closed forms ---------------------------------
-@settings(max_examples=40)
+@settings(max_examples=100)  # cheap: a few ms an example
 @given(
     hnp.arrays(
         np.float64,
@@ -173,7 +172,7 @@ def test_cmi_equals_numpy_reference(X, bins):
     )
 
 
-@settings(max_examples=40)
+@settings(max_examples=100)  # cheap: a few ms an example
 @given(
     hnp.arrays(
         np.float64,
@@ -189,8 +188,7 @@ def test_te_equals_numpy_reference(X, bins, k, l, lag):
     src, tgt = X[:, 0], X[:, 1]
     T = len(src)
     t0 = max(k - 1, lag + l - 2)
-    if T - 1 - t0 < 2:
-        return
+    assume(T - 1 - t0 >= 2)
     est = estimators.get("binned", bins=bins, base="e")
     cs, ct = bin_columns(src, bins)[:, 0], bin_columns(tgt, bins)[:, 0]
     ts = np.arange(t0, T - 1)
@@ -201,7 +199,7 @@ def test_te_equals_numpy_reference(X, bins, k, l, lag):
     assert est.transfer_entropy(src, tgt, k=k, l=l, lag=lag) == pytest.approx(ref, abs=1e-12)
 
 
-@settings(max_examples=40)
+@settings(max_examples=100)  # cheap: a few ms an example
 @given(
     hnp.arrays(
         np.float64,
@@ -216,8 +214,7 @@ def test_te_equals_numpy_reference(X, bins, k, l, lag):
 def test_block_pi_equals_numpy_reference(S, bins, past, future, lag):
     T = len(S)
     n = T - lag - past - future + 2
-    if n < 2:
-        return
+    assume(n >= 2)
     est = estimators.get("binned", bins=bins, base="e")
     c = bin_columns(S, bins)
     P = np.hstack([c[r : r + n] for r in range(past)])

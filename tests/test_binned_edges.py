@@ -27,7 +27,7 @@ def nearest_centre(v, lo, hi, bins):
     return d.argmin(axis=1)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=100, deadline=None)  # cheap: ~20 ms an example
 @given(st.integers(0, 2**31), st.integers(2, 40), st.floats(-5, 5), st.floats(0.5, 10))
 def test_circular_bins_are_the_nearest_centre_on_the_circle(seed, bins, lo, width):
     hi = lo + width

@@ -8,7 +8,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.special import digamma
 
@@ -133,8 +133,7 @@ def test_mi_equals_brute_force_at_500_points():
 )
 def test_entropy_equals_brute_force(seed, n, d, k, kind):
     X = _sample(seed, n, d, kind)
-    if np.all(X == X[0]):
-        return
+    assume(not np.all(X == X[0]))
     got = _quiet(KSGEstimator(standardise=False, k=k, base="e").entropy, X)
     assert got == pytest.approx(brute_kl(X, k), abs=1e-10)
 
