@@ -33,6 +33,7 @@ nav:
       - "The paper's experiments: status": reproduction.md
       - "Beyond the paper: a decaying factor": decaying.md
   - Benchmarks: benchmarks.md
+  - "Testing: references, the kit, mutants": testing.md
   - How the docs are tested: docs-tests.md
 markdown_extensions:
   - admonition
