@@ -41,6 +41,7 @@ nav:
       - "Beyond the paper: a decaying factor": decaying.md
       - "Intrinsic rewards for Gymnasium": gym.md
   - Benchmarks: benchmarks.md
+  - "Testing: references, the kit, mutants": testing.md
   - How the docs are tested: docs-tests.md
 markdown_extensions:
   - admonition
