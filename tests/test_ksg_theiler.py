@@ -266,3 +266,32 @@ def test_radix_sort_orders_signed_zeros_and_infinities():
     order = K._argsort_float(v)
     assert np.all(np.diff(v[order]) >= 0)
     assert sorted(order) == list(range(len(v)))
+
+
+# -- the window with trials (the public API): time distance inside a trial only -----
+def test_window_of_pooled_trials_stays_inside_each_trial():
+    rng = np.random.default_rng(21)
+    lens = [40, 70, 40]
+    xs = [rng.normal(size=(n, 1)) for n in lens]
+    ys = [0.6 * x + rng.normal(size=x.shape) for x in xs]
+    trial = np.repeat(np.arange(3), lens)
+    X, Y = np.concatenate(xs), np.concatenate(ys)
+    est = _est(k=3, theiler=4)
+    local = _quiet(est.local_mutual_information, xs, ys)
+    np.testing.assert_allclose(np.concatenate(local), brute_ksg_terms(X, Y, 3, 1, 4, trial),
+                               atol=1e-10)  # fmt: skip
+    mi = _quiet(est.mutual_information, xs, ys)
+    assert mi == pytest.approx(brute_ksg_terms(X, Y, 3, 1, 4, trial).mean(), abs=1e-10)
+    # one long series excludes rows across the boundaries: another number
+    assert _quiet(est.mutual_information, X, Y) != pytest.approx(mi, abs=1e-12)
+    h = _quiet(est.entropy, xs)
+    assert h == pytest.approx(brute_kl_terms(X, 3, 4, trial).mean(), abs=1e-10)
+    # lagged pairs (PI) of trials: pairs formed inside each trial, windows on their rows
+    pi = _quiet(est.predictive_information, xs)
+    past = np.concatenate([x[:-1] for x in xs])
+    fut = np.concatenate([x[1:] for x in xs])
+    pair_trial = np.repeat(np.arange(3), [n - 1 for n in lens])
+    ref = brute_ksg_terms(past, fut, 3, 1, 4, pair_trial).mean()
+    assert pi == pytest.approx(ref, abs=1e-10)
+    with pytest.raises(NotImplementedError, match="theiler > 0 is not supported"):
+        est.significance("mi", xs, ys, n=20)

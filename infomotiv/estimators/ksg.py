@@ -285,9 +285,38 @@ class KSGEstimator(Estimator):
         within a trial; rows of different trials are never excluded."""
         return {"w": self._theiler, "trial": trial}
 
+    # -- trials and the window: time distance counts inside a trial only ------------
+    def _pool(self, *named: tuple):
+        pooled, lengths, many = super()._pool(*named)
+        self._pooled_rows(lengths if many else None)
+        return pooled, lengths, many
+
+    def _lagged(self, *args, **kwargs):
+        L = super()._lagged(*args, **kwargs)
+        L.est._pooled_rows(L.lengths if L.trials else None)
+        return L
+
+    def _check(self, x: Any, name: str, min_samples: int = 2) -> np.ndarray:
+        self._pooled_rows(None)  # a plain array: one series
+        return super()._check(x, name, min_samples)
+
+    def _pooled_rows(self, lengths: list[int] | None) -> None:
+        """Remember the rows per trial of the pooled arrays about to be measured
+        (only where a window needs them: theiler > 0 and several trials)."""
+        keep = lengths is not None and self._theiler > 0 and len(lengths) > 1
+        self.__dict__["_trial_rows"] = list(lengths) if keep else None
+
+    def _trial_of(self, trial: np.ndarray | None, n: int) -> np.ndarray | None:
+        """Per-row trial ids of pooled trials (rows of a trial consecutive)."""
+        rows = self.__dict__.get("_trial_rows")
+        if trial is None and rows is not None and sum(rows) == n:
+            return np.repeat(np.arange(len(rows), dtype=np.int64), rows)
+        return trial
+
     def _ksg_parts(self, X: np.ndarray, Y: np.ndarray, trial: np.ndarray | None = None):
         """Per-point eps, duplicate and marginal counts of KSG on (X, Y)."""
         n = X.shape[0]
+        trial = self._trial_of(trial, n)
         self._check_n(n, "x and y", trial)
         k = self._k
         win = self._window(trial)
@@ -312,6 +341,7 @@ class KSGEstimator(Estimator):
         trial: np.ndarray | None = None,
     ):
         """Per-point eps, duplicate counts and n_xz, n_yz, n_z of Frenzel-Pompe."""
+        trial = self._trial_of(trial, X.shape[0])
         self._check_n(X.shape[0], what, trial)
         k = self._k
         win = self._window(trial)
@@ -346,6 +376,7 @@ class KSGEstimator(Estimator):
 
     def _kl_parts(self, X: np.ndarray, trial: np.ndarray | None = None):
         n, d = X.shape
+        trial = self._trial_of(trial, n)
         self._check_n(n, "x", trial)
         X, shift = self._standardised(self._jitter(X, 0))
         logr, kk = self._run(K.kl_terms, X, self._k, **self._window(trial))
@@ -488,6 +519,11 @@ class KSGEstimator(Estimator):
         return super()._prepare_test(measure, jittered, kw)
 
     def _null_distribution(self, A, B, C, perms: np.ndarray) -> np.ndarray:
+        if self.__dict__.get("_trial_rows") is not None:
+            raise NotImplementedError(
+                "ksg significance of trials with theiler > 0 is not supported yet (the "
+                "surrogates' window would span trial boundaries); use theiler=0 or one series"
+            )
         # one jitted call; surrogates run in parallel (n_jobs), each serially
         return self._run(
             K.null_distribution, A, B, C, perms, self._k, self._algorithm, w=self._theiler
