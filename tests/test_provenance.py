@@ -241,3 +241,20 @@ def test_a_wheel_built_from_a_checkout_carries_its_commit(tmp_path):
     head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True,
                           text=True, check=True).stdout.strip()  # fmt: skip
     assert stamp["commit"] == head and isinstance(stamp["dirty"], bool)
+
+
+def test_a_gamma_axis_is_no_mixed_configuration(tmp_path):
+    # run() copies gamma into combiner_params: a grid over gamma must not warn
+    from infomotiv.experiments import provenance
+
+    configs = [{**RUN, "gamma": g, "seed": 0} for g in (0.0, 0.0125)]
+    experiments.sweep(tmp_path, configs=configs, engine="serial", progress=False)
+    recs = experiments.load_sweep(tmp_path)
+    assert len({r.config["combiner_params"]["gamma"] for r in recs}) == 2
+    configs = {store.run_id(r.config): r.config for r in recs}
+    assert provenance.folder_warnings(tmp_path, configs, ["gamma"]) == []
+    # another batch count is a real difference
+    bad = {**configs, "x": {**next(iter(configs.values())), "batches": 99}}
+    lines = provenance.folder_warnings(tmp_path, bad, ["gamma"])
+    (line,) = [w for w in lines if "differ beyond the grid axes" in w]
+    assert line.endswith("in batches: its cells pool unlike runs")

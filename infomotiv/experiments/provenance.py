@@ -239,7 +239,8 @@ def folder_warnings(
     if len(versions) > 1:
         shown = ", ".join(f"{v} ({n} runs)" for v, n in sorted(versions.items()))
         lines.append(f"{directory} mixes records of several infomotiv versions: {shown}")
-    skip = {*axes, "seed", "irf", "gamma"}
+    # run() copies gamma into the combiner's parameters: an axis there too
+    skip = {*axes, "seed", "irf", "gamma", "combiner_params.gamma"}
     flat = [_flat(c) for c in configs.values()]
     keys = sorted(set().union(*flat) - skip) if flat else []
     differ = [k for k in keys if len({json.dumps(f.get(k), sort_keys=True) for f in flat}) > 1]
