@@ -507,3 +507,79 @@ def embed_codes(C, bins, start, length, count):
                 codes[t] = codes[t] * b + C[start + t + r, j]
             K *= b
     return codes, K
+
+
+# -- many episodes in one call (the run loop's fast path, issue 24) ------------------------
+# Each episode's columns are mapped affinely (v * scale + shift, as the run loop's
+# numpy code does it) into a scratch (T, d) array that goes through the very kernel
+# the public API uses for that input, so the numbers are the API's, bit for bit.
+# The 1-D dense variants compile only the one-column code (a fraction of the
+# general kernels' compile time); the caller picks them where pi_kernel and
+# entropy_kernel would take that branch themselves.
+@njit(cache=True)
+def _episode_columns(S, p, cols, scale, shift, x):
+    T = S.shape[0]
+    for t in range(T):
+        for j in range(cols.shape[0]):
+            x[t, j] = S[t, p, cols[j]] * scale[j] + shift[j]
+
+
+@njit(cache=True)
+def pi_batch_1d(S, col, scale, shift, lo, hi, b, lag, out):
+    """:func:`_pi_1d_dense` of column ``col`` of each episode p of S (T, P, D);
+    returns the number of NaN results (non-finite input)."""
+    T, P = S.shape[0], S.shape[1]
+    x = np.empty(T)
+    bad = 0
+    for p in range(P):
+        for t in range(T):
+            x[t] = S[t, p, col] * scale + shift
+        v = _pi_1d_dense(x, lo, hi, b, lag)
+        bad += v != v
+        out[p] = v
+    return bad
+
+
+@njit(cache=True)
+def entropy_batch_1d(S, col, scale, shift, lo, hi, b, out):
+    """:func:`_entropy_1d` of column ``col`` of each episode p of S (T, P, D);
+    returns the number of NaN results."""
+    T, P = S.shape[0], S.shape[1]
+    x = np.empty(T)
+    bad = 0
+    for p in range(P):
+        for t in range(T):
+            x[t] = S[t, p, col] * scale + shift
+        v = _entropy_1d(x, lo, hi, b)
+        bad += v != v
+        out[p] = v
+    return bad
+
+
+@njit(cache=True)
+def pi_batch(S, cols, scale, shift, lo, hi, bins, lag, out):
+    """:func:`pi_kernel` of the columns ``cols`` of each episode of S (T, P, D);
+    returns the number of NaN results."""
+    x = np.empty((S.shape[0], cols.shape[0]))
+    bad = 0
+    for p in range(S.shape[1]):
+        _episode_columns(S, p, cols, scale, shift, x)
+        v = pi_kernel(x, lo, hi, bins, lag)
+        bad += v != v
+        out[p] = v
+    return bad
+
+
+@njit(cache=True)
+def entropy_batch(S, cols, scale, shift, lo, hi, bins, out):
+    """:func:`entropy_kernel` of the columns ``cols`` of each episode of S (T, P, D);
+    returns the number of NaN results."""
+    x = np.empty((S.shape[0], cols.shape[0]))
+    idx = np.arange(cols.shape[0])
+    bad = 0
+    for p in range(S.shape[1]):
+        _episode_columns(S, p, cols, scale, shift, x)
+        v = entropy_kernel(x, idx, lo, hi, bins)
+        bad += v != v
+        out[p] = v
+    return bad

@@ -190,6 +190,16 @@ class Estimator(ParamsMixin, abc.ABC):
         fut, past, source = self._te_arrays(src, tgt, k, l, lag)
         return self._local_conditional_mutual_information(fut, source, past)
 
+    def _batch_irf(
+        self, measure: str, S: np.ndarray, cols: np.ndarray, scale: np.ndarray, shift: np.ndarray
+    ) -> np.ndarray | None:
+        """Fast path of the run loop: the one-step PI (``measure="pi"``) or the
+        entropy of each episode ``S[:, p, cols] * scale + shift`` of validated
+        sensors S (T, P, D), as the public methods would give them; None where
+        an estimator offers none (the run loop then calls the public method
+        per episode). See :meth:`.BinnedEstimator._batch_irf`."""
+        return None
+
     # -- significance hooks -----------------------------------------------------
     def _prepare_test(self, measure: str, data: tuple, kw: dict) -> tuple:
         """(A, B, C, n): the measure is I(A; B | C) (C None for MI), B is shuffled."""

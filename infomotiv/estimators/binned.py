@@ -227,6 +227,7 @@ class BinnedEstimator(Estimator):
         if not isinstance(normalise, (bool, np.bool_)):
             raise TypeError(f"normalise must be True or False, got {normalise!r}")
         self._spec_cache: dict[tuple[int, int], tuple] = {}
+        self._batch_plans: dict[tuple, Any] = {}
 
     # -- per-column specification ---------------------------------------------
     def _column_spec(self, d: int, offset: int, total: int, what: str):
@@ -510,3 +511,59 @@ class BinnedEstimator(Estimator):
     def _log_alphabet_mi(self, X: np.ndarray, Y: np.ndarray) -> float:
         sx, sy = self._mi_specs(X, Y)
         return min(sx[4], sy[4])
+
+    # -- many episodes at once (the run loop's fast path) -------------------------
+    def _batch_irf(
+        self, measure: str, S: np.ndarray, cols: np.ndarray, scale: np.ndarray, shift: np.ndarray
+    ) -> np.ndarray | None:
+        """``predictive_information(s, lag=1)`` (``measure="pi"``) or ``entropy(s)``
+        of each episode's ``s = S[:, p, cols] * scale + shift``, in one jitted call.
+
+        ``S`` (T, P, D) float64 C-contiguous holds P episodes' sensors, ``cols``
+        (int64), ``scale`` and ``shift`` (float64) one entry per used column: the
+        caller (:func:`infomotiv.experiments.run`) validated them once. The
+        values are those of the public methods bit for bit (the same kernels on
+        the same numbers), and the undersampling warning is the same. Returns
+        None where this fast path does not apply (a bias correction, circular
+        columns, data-adaptive edges, a range wider than a float, or a non-finite
+        value, which the public method then reports): the caller then uses the
+        public method per episode.
+        """
+        T, P = S.shape[0], S.shape[1]
+        key = (measure, cols.shape[0], T)
+        plan = self._batch_plans.get(key)
+        if plan is None:
+            plan = self._batch_plans[key] = self._batch_plan(measure, cols.shape[0], T)
+        if plan is False:
+            return None
+        kernel, one_d, args, div = plan
+        out = np.empty(P)
+        if one_d:
+            bad = kernel(S, int(cols[0]), float(scale[0]), float(shift[0]), *args, out)
+        else:
+            bad = kernel(S, cols, scale, shift, *args, out)
+        return None if bad else out / div
+
+    def _batch_plan(self, measure: str, d: int, T: int) -> tuple | bool:
+        """(kernel, 1-D?, its arguments, divisor) of :meth:`_batch_irf`, or False.
+
+        Made once per (measure, columns, T); warns of undersampling then (a run
+        warns once, not once per batch).
+        """
+        if self._method != CK.NONE or self._range is None or T < 3:
+            return False
+        spec = self._column_spec(d, 0, d, "s" if measure == "pi" else "x")
+        bins, lo, hi = spec[0], spec[1], spec[2]
+        if spec[5] is not None or not np.isfinite(hi - lo).all():
+            return False
+        div = self._divisor(spec[4]) if self.normalise else self._log_base
+        b = int(bins[0])
+        if measure == "pi":
+            self._warn_cells("predictive_information", T - 1, spec[6] ** 2, stacklevel=4)
+            if d == 1 and b * b <= 4 * (T - 1) + 4096:  # pi_kernel's dense 1-D branch
+                return K.pi_batch_1d, True, (float(lo[0]), float(hi[0]), b, 1), div
+            return K.pi_batch, False, (lo, hi, bins, 1), div
+        self._warn_cells("entropy", T, spec[6], stacklevel=4)
+        if d == 1:  # entropy_kernel's 1-D branch
+            return K.entropy_batch_1d, True, (float(lo[0]), float(hi[0]), b), div
+        return K.entropy_batch, False, (lo, hi, bins), div

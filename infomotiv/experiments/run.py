@@ -49,6 +49,13 @@ import numpy as np
 
 from .. import combiners, estimators, learners, tasks
 from .._validation import check_choice, check_int, check_real
+from ..combiners import (
+    DecayingCombiner,
+    ExponentialCombiner,
+    LinearCombiner,
+    MultiplicativeCombiner,
+)
+from ..learners.pgpe import PGPE
 from . import store
 from .store import RunResult, load_result, run_id, save_result
 
@@ -62,6 +69,8 @@ IRFS = ("pi", "entropy", None)
 PAPER_PGPE: dict[str, Any] = {"alpha": 0.1, "sigma_init": 5.0, "m_init": -math.inf, "rollouts": 2}
 #: default batches (the paper: B = 10000)
 PAPER_BATCHES = 10000
+#: seconds between checkpoints of a run with ``out`` and ``save_every=None``
+SAVE_INTERVAL = 60.0
 #: seconds the first batch may take before "compiling (first run only)" is shown
 _COMPILE_NOTICE_AFTER = 2.0
 
@@ -146,13 +155,36 @@ def _make_irf(
     est = estimators.get(estimator, **params)
     lo, hi = np.asarray(task.sensor_ranges, dtype=np.float64)[cols].T
     scale, shift = 2.0 / (hi - lo), -(hi + lo) / (hi - lo)
+    return _IRF(irf, est, cols, scale, shift), estimator, params
 
-    def pick(s: np.ndarray) -> np.ndarray:
-        return s[:, cols] * scale + shift
 
-    if irf == "pi":
-        return (lambda s: est.predictive_information(pick(s), lag=1)), estimator, params
-    return (lambda s: est.entropy(pick(s))), estimator, params
+class _IRF:
+    """One IRF of a run: ``irf`` ("pi" or "entropy") of an episode's intrinsic
+    columns mapped to [-1, 1] (``s[:, cols] * scale + shift``).
+
+    Called with one episode's sensors it uses the estimator's public method;
+    :meth:`batch` gives the values of a whole population in one call where the
+    estimator has a fast path (:meth:`.Estimator._batch_irf`), the same numbers.
+    """
+
+    def __init__(
+        self, irf: str, est: Any, cols: list[int], scale: np.ndarray, shift: np.ndarray
+    ) -> None:
+        self.irf, self.est, self.cols = irf, est, cols
+        self.scale, self.shift = scale, shift
+        self._cols = np.asarray(cols, dtype=np.int64)
+        self._scale = np.ascontiguousarray(scale, dtype=np.float64)
+        self._shift = np.ascontiguousarray(shift, dtype=np.float64)
+
+    def __call__(self, s: np.ndarray) -> float:
+        x = s[:, self.cols] * self.scale + self.shift
+        if self.irf == "pi":
+            return self.est.predictive_information(x, lag=1)
+        return self.est.entropy(x)
+
+    def batch(self, S: np.ndarray) -> np.ndarray | None:
+        """Values of the episodes ``S[:, p, :]`` of S (T, P, D), or None (no fast path)."""
+        return self.est._batch_irf(self.irf, S, self._cols, self._scale, self._shift)
 
 
 def run(
@@ -169,7 +201,7 @@ def run(
     estimator_params: dict[str, Any] | None = None,
     combiner_params: dict[str, Any] | None = None,
     out: str | Path | None = None,
-    save_every: int = 100,
+    save_every: int | None = None,
     progress: bool | Callable[[int, int], None] = False,
     resume: bool = True,
     threads: int | None = None,
@@ -203,8 +235,12 @@ def run(
         did not run) needs it given.
     seed : seeds the learner (and the tasks' start perturbation seeds).
     out : directory; if given, the record is written there (atomically, as
-        ``<run_id>.npz`` + ``.json``) every ``save_every`` batches and at the
-        end, under the lock ``<run_id>.lock`` (see :class:`.store.RunLock`).
+        ``<run_id>.npz`` + ``.json``) at every checkpoint and at the end, under
+        the lock ``<run_id>.lock`` (see :class:`.store.RunLock`).
+    save_every : batches between checkpoints; None (default): a checkpoint
+        whenever :data:`SAVE_INTERVAL` (60) seconds have passed since the
+        previous one, so a run of a few seconds writes only its final record
+        and a killed run loses at most a minute.
     progress : True for a tqdm progress bar, or a callable ``f(done, total)``.
     resume : with ``out``, return a complete record of the same configuration
         found there instead of recomputing it, and continue an interrupted run
@@ -224,7 +260,8 @@ def run(
     -------
     RunResult
     """
-    save_every = check_int(save_every, "save_every", minimum=1)
+    if save_every is not None:
+        save_every = check_int(save_every, "save_every", minimum=1)
     if threads is not None:
         threads = check_int(threads, "threads", minimum=1)
     the_task, opt, comb, irf_names, irf_fns, config = _setup(
@@ -260,8 +297,21 @@ def run(
             seed_rng.bit_generator.state = ckpt["seed_rng"]
             unstable = [[int(b), int(e)] for b, e in ckpt.get("unstable", [])]
         t0, c0 = time.perf_counter(), time.process_time()
+        fast = _FastPath.make(the_task, opt, comb, irf_fns, batches)
+        evaluate = _evaluator(the_task, threads)
+
+        def means(done: int) -> None:
+            """The per-batch means of the batches the fast path kept per episode."""
+            if fast is not None:
+                fast.means(done, r_ex, r_in, reward)
+
+        def draw_seeds(n_rows: int) -> list[int]:
+            if fast is not None:
+                fast.catch_up(seed_rng)
+            return seed_rng.integers(0, 2**31 - 1, n_rows).tolist()
 
         def record(done: int) -> RunResult:
+            means(done)
             by_irf = {} if len(irf_names) == 1 else {
                 k: r_in[i, :done].copy() for i, k in enumerate(irf_names)
             }  # fmt: skip
@@ -278,6 +328,8 @@ def run(
 
         def checkpoint(done: int) -> None:
             res = record(done)
+            if fast is not None:
+                fast.catch_up(seed_rng)  # the generator's state as if every batch drew
             slot.save_checkpoint(res, {
                 "config": config, "done": done, "wall_time": res.wall_time,
                 "cpu_time": res.cpu_time,
@@ -290,8 +342,22 @@ def run(
         def batch(n: int) -> None:
             """One batch of the paper's algorithm (steps 1-5 of the module docstring)."""
             nonlocal best_r_ex, best_theta
-            thetas = opt.ask()
-            seeds = seed_rng.integers(0, 2**31 - 1, thetas.shape[0]).tolist()
+            if fast is not None:
+                done = fast.batch(n, seed_rng)
+                if done is not None:
+                    k, thetas = done
+                    if k >= 0:
+                        best_r_ex = float(fast.ex[n, k])
+                        best_theta = thetas[k].copy()
+                    beta[n] = fast.weight
+                    return
+                # asked (and seeds drawn where they matter); evaluated the long way below
+                thetas, seeds = fast.thetas, fast.seeds
+                if seeds is None:
+                    seeds = draw_seeds(thetas.shape[0])
+            else:
+                thetas = opt.ask()
+                seeds = draw_seeds(thetas.shape[0])
             eps, failed = _evaluate_guarded(evaluate, the_task, thetas, seeds)
             for k, why in failed:
                 unstable.append([n, k])
@@ -310,10 +376,14 @@ def run(
                 best_theta = thetas[k].copy()
             r_ex[n], reward[n], beta[n] = ex.mean(), rew.mean(), comb.weight(n)
             r_in[:, n] = inn.mean(axis=1)
+            if fast is not None:
+                fast.best_r_ex = best_r_ex
 
-        evaluate = _evaluator(the_task, threads)
+        if fast is not None:
+            fast.best_r_ex = best_r_ex
         callback = progress if callable(progress) else None
         bar = None
+        last_save = time.monotonic()
         with _thread_limits(threads):
             try:
                 for n in range(start, batches):
@@ -328,14 +398,153 @@ def run(
                     if callback is not None:
                         callback(n + 1, batches)
                     slot.refresh()
-                    if base is not None and (n + 1) % save_every == 0 and n + 1 < batches:
-                        checkpoint(n + 1)
+                    if base is not None and n + 1 < batches:
+                        if save_every is None:
+                            due = time.monotonic() - last_save >= SAVE_INTERVAL
+                        else:
+                            due = (n + 1) % save_every == 0
+                        if due:
+                            checkpoint(n + 1)
+                            last_save = time.monotonic()
             finally:
                 if bar is not None:
                     bar.close()
+                means(batches)
         res = record(batches)
         slot.save_final(res)
         return res
+
+
+class _FastPath:
+    """The run loop for the learners, tasks, IRFs and combiners that have kernels.
+
+    Per batch: PGPE's ask without its copy, the task's episodes as arrays
+    (``task._episode_arrays``: one jitted call, no Episode objects), each IRF
+    of all episodes in one jitted call (:meth:`.Estimator._batch_irf`), the
+    shipped combiner's formula and PGPE's tell without the per-call checks of
+    public entry points: the validation was done once, when the run was set
+    up, and cheap screens (a finite sum) send anything doubtful to the Python
+    path, whose public methods decide and report. The per-episode values are
+    kept and averaged in one vectorised pass (the same numbers: a row mean).
+    A task whose episodes do not depend on their seeds does not draw them:
+    the seed generator is advanced by the skipped draws only when its state
+    is needed (a checkpoint, or a batch that takes the Python path), so the
+    generator's state and every number are those of the Python path.
+    """
+
+    @classmethod
+    def make(
+        cls, task: tasks.Task, opt: Any, comb: Any, irf_fns: list, batches: int
+    ) -> _FastPath | None:
+        hook = _own_hook(task, "_episode_arrays")
+        if hook is None or type(opt) is not PGPE or not opt._paper_form:
+            return None
+        if type(comb) not in _FAST_COMBINERS:
+            return None
+        if any(fn is not None and type(fn) is not _IRF for fn in irf_fns):
+            return None
+        return cls(task, opt, comb, irf_fns, batches)
+
+    def __init__(self, task: tasks.Task, opt: Any, comb: Any, irf_fns: list, batches: int):
+        self.task, self.opt, self.comb, self.irf_fns = task, opt, comb, irf_fns
+        self.P = opt.population
+        self.uses_seeds = bool(getattr(task, "_uses_seeds", True))
+        self.skipped = 0  # seed draws not made yet
+        self.ex = np.zeros((batches, self.P))
+        self.rew = np.zeros((batches, self.P))
+        self.inn = np.zeros((len(irf_fns), batches, self.P))
+        self.kept = np.zeros(batches, dtype=bool)  # batches whose means are not computed yet
+        self.best_r_ex = -math.inf
+        self.thetas: np.ndarray | None = None
+        self.seeds: list[int] | None = None
+        self.weight = 0.0
+        self._zeros = np.zeros(self.P)
+
+    def catch_up(self, seed_rng: np.random.Generator) -> None:
+        """Make the seed draws skipped so far (values unused: the task ignores them)."""
+        for _ in range(self.skipped):
+            seed_rng.integers(0, 2**31 - 1, self.P)
+        self.skipped = 0
+
+    def batch(self, n: int, seed_rng: np.random.Generator) -> tuple[int, np.ndarray] | None:
+        """One batch; returns (index of a new best episode or -1, thetas), or None
+        when it must go on the long way (``self.thetas`` asked, nothing drawn or told)."""
+        opt = self.opt
+        thetas = self.thetas = opt._ask_trusted()
+        if self.uses_seeds:
+            self.catch_up(seed_rng)
+            seeds = seed_rng.integers(0, 2**31 - 1, self.P).tolist()
+        else:
+            seeds = None
+        self.seeds = seeds
+        try:
+            got = self.task._episode_arrays(thetas, seeds)
+        except tasks.SimulationUnstableError:
+            got = None
+        if got is None:
+            return None
+        ex, S = got
+        if not self.uses_seeds:
+            self.skipped += 1
+        inn = self.inn
+        for i, fn in enumerate(self.irf_fns):
+            if fn is None:
+                vals = self._zeros
+            else:
+                vals = fn.batch(S)
+                if vals is None:
+                    vals = np.array([fn(np.ascontiguousarray(S[:, p, :])) for p in range(self.P)])
+            inn[i, n] = vals
+        comb = self.comb
+        w = self.weight = comb.weight(n)
+        inn0 = inn[0, n]
+        rew = None
+        if math.isfinite(ex.sum() + inn0.sum()):
+            if not comb.normalised_r_in or (
+                inn0.min() >= -combiners.R_IN_TOLERANCE
+                and inn0.max() <= 1.0 + combiners.R_IN_TOLERANCE
+            ):
+                rew = comb._combine(ex, inn0, w)
+        if rew is None or not math.isfinite(rew.sum()):
+            rew = np.asarray(comb(ex, inn0, batch=n), dtype=np.float64)  # raises, or agrees
+            opt.tell(rew)
+        else:
+            opt._tell_trusted(rew)
+        self.ex[n] = ex
+        self.rew[n] = rew
+        self.kept[n] = True
+        k = int(ex.argmax())
+        if ex[k] > self.best_r_ex:
+            self.best_r_ex = float(ex[k])
+            return k, thetas
+        return -1, thetas
+
+    def means(self, done: int, r_ex: np.ndarray, r_in: np.ndarray, reward: np.ndarray) -> None:
+        idx = np.flatnonzero(self.kept[:done])
+        if idx.size:
+            r_ex[idx] = self.ex[idx].mean(axis=1)
+            reward[idx] = self.rew[idx].mean(axis=1)
+            for i in range(r_in.shape[0]):
+                r_in[i, idx] = self.inn[i, idx].mean(axis=1)
+            self.kept[idx] = False
+
+
+#: the shipped combiners, whose formula the fast path applies directly
+_FAST_COMBINERS = (LinearCombiner, DecayingCombiner, MultiplicativeCombiner, ExponentialCombiner)
+
+
+def _own_hook(task: tasks.Task, hook: str) -> Callable | None:
+    """``task.<hook>`` where the class defining it also defines the task's
+    ``evaluate_batch`` and ``evaluate`` (a subclass that overrides those must
+    not be bypassed), else None."""
+    cls = type(task)
+    owner = next((c for c in cls.__mro__ if hook in c.__dict__), None)
+    if owner is None:
+        return None
+    for name in ("evaluate_batch", "evaluate"):
+        if getattr(cls, name) is not owner.__dict__.get(name, None):
+            return None
+    return getattr(task, hook)
 
 
 def _setup(

@@ -264,6 +264,51 @@ class PGPE(Learner):
         )
         return {"mu": mu, "sigma": sigma, "m": m, "b": b}
 
+    # -- the run loop's fast path ----------------------------------------------------
+    @property
+    def _paper_form(self) -> bool:
+        return (
+            type(self) is PGPE
+            and self.optimizer == "sgd"
+            and self.fitness_shaping is None
+            and self.sigma_max_change is None
+        )
+
+    def _ask_trusted(self) -> np.ndarray:
+        """:meth:`ask` without the copy: the caller must not change the rows."""
+        if self._pending is not None:
+            return self.ask()  # raises
+        thetas = self._ask()
+        self._pending = thetas
+        return thetas
+
+    def _tell_trusted(self, rewards: np.ndarray) -> None:
+        """:meth:`tell` for finite float64 rewards of the right length (the run
+        loop's; it screens them): the same update, without the per-call checks
+        of a public entry point. Any doubt (a variant, a non-finite update)
+        goes through :meth:`tell`, which decides and reports."""
+        if not self._paper_form or self._pending is None or self._eps is None:
+            self.tell(rewards)
+            return
+        alpha_sigma = self.alpha if self.alpha_sigma is None else self.alpha_sigma
+        # (jitted: numpy's error state does not apply, and nothing is needed)
+        mu, sigma, m, b = pgpe_update(
+            self._mu, self._sigma, self._eps, rewards, float(self._m), float(self._b),
+            self._batch == 0, self.alpha, alpha_sigma, self.delta, self.sigma_floor,
+        )  # fmt: skip
+        with np.errstate(over="ignore", invalid="ignore"):
+            ok = math.isfinite(mu.sum() + sigma.sum() + m + b)
+        if not ok:
+            self.tell(rewards)  # recomputes the same update and raises, or commits
+            return
+        self._mu, self._sigma, self._m, self._b = mu, sigma, m, b
+        i = int(rewards.argmax())
+        if rewards[i] > self._best_reward:
+            self._best_reward = float(rewards[i])
+            self._best_theta = self._pending[i].copy()
+        self._pending = None
+        self._batch += 1
+
     def _update_variant(self, rewards: np.ndarray, alpha_sigma: float) -> dict[str, Any]:
         assert self._eps is not None
         k = self.rollouts

@@ -80,6 +80,8 @@ _ANGLE_MODE = {
 }
 #: episodes per lockstep block when a population is split over threads
 _BLOCK = 16
+#: the paper's start state (x, x_dot, theta, theta_dot): hanging at rest
+_START = np.array([0.0, 0.0, math.pi, 0.0])
 
 
 def controller_layout(controller: str, n_inputs: int = 4) -> list[tuple[str, tuple[int, ...]]]:
@@ -203,13 +205,18 @@ class CartPoleSwingUp(Task):
             s += self.start_noise * np.random.default_rng(seed).standard_normal(4)
         return s
 
-    def _run(self, arr: np.ndarray, seeds: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _run(
+        self, arr: np.ndarray, seeds: list[int] | None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         P = arr.shape[0]
         dense = np.zeros((K.N_DENSE, P))
         dense[self._dense_idx] = arr.T
         state0 = np.empty((4, P))
-        for p, s in enumerate(seeds):
-            state0[:, p] = self.start_state(s)
+        if seeds is None:  # the deterministic start (start_noise == 0)
+            state0[:] = _START[:, None]
+        else:
+            for p, s in enumerate(seeds):
+                state0[:, p] = self.start_state(s)
         sensors = np.empty((self.horizon, P))
         r_ex = np.empty(P)
         final = np.empty((4, P))
@@ -220,6 +227,28 @@ class CartPoleSwingUp(Task):
         else:
             K.episodes_blocks(dense, *args, _BLOCK)
         return sensors, r_ex, final
+
+    @property
+    def _uses_seeds(self) -> bool:
+        """Whether episodes depend on their seeds (only through ``start_noise``)."""
+        return self.start_noise > 0.0
+
+    def _episode_arrays(
+        self, thetas: np.ndarray, seeds: list[int] | None
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """(R_ex (P,), sensors (T, P, 1)) of a population: :meth:`evaluate_batch`'s
+        numbers without its Episode objects, for the run loop's fast path.
+
+        ``thetas`` is a float64 C-contiguous (P, n_params) array from a learner
+        and ``seeds`` validated ints (None: the deterministic start, only where
+        ``start_noise`` is 0). Returns None (the caller then uses
+        :meth:`evaluate_batch`, which reports the problem) unless the rows look
+        finite.
+        """
+        if not math.isfinite(thetas.sum()):
+            return None
+        sensors, r_ex, _ = self._run(thetas, seeds)
+        return r_ex, sensors.reshape(self.horizon, thetas.shape[0], 1)
 
     # -- Task API -------------------------------------------------------------------
     def evaluate(self, theta: Any, seed: int = 0) -> Episode:
