@@ -455,8 +455,10 @@ def _mi_of_rect_table(joint, Ka, Kb, n):
             c = joint[base + j]
             row += c
             col[j] += c
-            s_ab += _xlogx(c)
-        s_a += _xlogx(row)
+            if c > 1:  # 0 log 0 = 1 log 1 = 0: adding them changes no bit of the sum
+                s_ab += _xlogx(c)
+        if row > 1:
+            s_a += _xlogx(row)
     return _clamp0(np.log(n) + (s_ab - s_a - _xlogx_sum_dense(col)) / n)
 
 

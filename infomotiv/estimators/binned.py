@@ -67,6 +67,12 @@ def _check_pair(pair: Any, name: str) -> tuple[float, float]:
     return lo, hi
 
 
+def _wide(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Columns with finite edges whose width hi - lo overflows a float."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.isinf(hi - lo) & np.isfinite(lo) & np.isfinite(hi)
+
+
 def _check_circular(circular: Any) -> tuple[bool, ...] | bool:
     def one(v: Any, name: str) -> bool:
         if not isinstance(v, (bool, np.bool_)):
@@ -258,6 +264,8 @@ class BinnedEstimator(Estimator):
             float(sum(math.log(v) for v in b)),
             np.array(circ, dtype=bool) if any(circ) else None,
             math.prod(b),
+            # fixed edges: is any (non-circular) column's hi - lo beyond a float?
+            None if lo is None else bool(_wide(lo, hi).any()),
         )
         self._spec_cache[key] = spec
         return spec
@@ -285,8 +293,14 @@ class BinnedEstimator(Estimator):
         the wrap point mid-bin, columns whose hi - lo overflows halved."""
         if spec[1] is not None:
             lo, hi = spec[1], spec[2]
+            if spec[5] is None and not spec[7]:  # fixed finite-width edges: nothing to do
+                return X, lo, hi
         else:
             lo, hi = K.column_ranges(X)
+            if spec[5] is None and lo.shape[0] == 1:
+                # one column: its width checked with floats, not four ufuncs
+                if not math.isinf(hi[0] - lo[0]) or math.isinf(lo[0]) or math.isinf(hi[0]):
+                    return X, lo, hi
         circ = spec[5]
         if circ is not None:
             X, lo, hi = X.copy(), lo.copy(), hi.copy()
@@ -295,8 +309,7 @@ class BinnedEstimator(Estimator):
                 r = np.mod(X[:, j] - lo[j] + period / (2 * spec[0][j]), period)
                 r[r >= period] = 0.0  # a tiny negative can round up to P
                 X[:, j], lo[j], hi[j] = r, 0.0, period
-        with np.errstate(over="ignore", invalid="ignore"):
-            wide = np.isinf(hi - lo) & np.isfinite(lo) & np.isfinite(hi)
+        wide = _wide(lo, hi)
         if wide.any():
             # halving is exact, so floor((v - lo) * bins / (hi - lo)) is unchanged
             X, lo, hi = X.copy(), lo.copy(), hi.copy()
