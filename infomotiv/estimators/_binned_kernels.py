@@ -260,7 +260,31 @@ def _mi_of_dense_table(joint, K, n):
 
 
 @njit(cache=True)
+def _pi_1d_lag1(s, lo, hi, b):
+    """:func:`_pi_1d_dense` for lag 1 (compiled alone by the run loop's fast path)."""
+    T = s.shape[0]
+    span = hi - lo
+    w = b / span if span > 0 else 0.0
+    bm = b - 1.0
+    joint = np.zeros(b * b, np.int64)
+    bad = 0
+    prev = _bin_index(s[0], lo, w, bm)
+    bad += _not_finite(s[0])
+    for t in range(1, T):
+        v = s[t]
+        bad += _not_finite(v)
+        c = _bin_index(v, lo, w, bm)
+        joint[prev * b + c] += 1
+        prev = c
+    if bad:
+        return np.nan
+    return _mi_of_dense_table(joint, b, T - 1)
+
+
+@njit(cache=True)
 def _pi_1d_dense(s, lo, hi, b, lag):
+    if lag == 1:
+        return _pi_1d_lag1(s, lo, hi, b)
     T = s.shape[0]
     n = T - lag
     span = hi - lo
@@ -268,27 +292,17 @@ def _pi_1d_dense(s, lo, hi, b, lag):
     bm = b - 1.0
     joint = np.zeros(b * b, np.int64)
     bad = 0
-    if lag == 1:
-        prev = _bin_index(s[0], lo, w, bm)
-        bad += _not_finite(s[0])
-        for t in range(1, T):
-            v = s[t]
-            bad += _not_finite(v)
-            c = _bin_index(v, lo, w, bm)
-            joint[prev * b + c] += 1
-            prev = c
-    else:
-        ring = np.empty(lag, np.int64)
-        for t in range(lag):
-            bad += _not_finite(s[t])
-            ring[t] = _bin_index(s[t], lo, w, bm)
-        for t in range(lag, T):
-            v = s[t]
-            bad += _not_finite(v)
-            c = _bin_index(v, lo, w, bm)
-            k = t % lag
-            joint[ring[k] * b + c] += 1
-            ring[k] = c
+    ring = np.empty(lag, np.int64)
+    for t in range(lag):
+        bad += _not_finite(s[t])
+        ring[t] = _bin_index(s[t], lo, w, bm)
+    for t in range(lag, T):
+        v = s[t]
+        bad += _not_finite(v)
+        c = _bin_index(v, lo, w, bm)
+        k = t % lag
+        joint[ring[k] * b + c] += 1
+        ring[k] = c
     if bad:
         return np.nan
     return _mi_of_dense_table(joint, b, n)
@@ -527,16 +541,16 @@ def _episode_columns(S, p, cols, scale, shift, x):
 
 
 @njit(cache=True)
-def pi_batch_1d(S, col, scale, shift, lo, hi, b, lag, out):
-    """:func:`_pi_1d_dense` of column ``col`` of each episode p of S (T, P, D);
-    returns the number of NaN results (non-finite input)."""
+def pi_batch_1d(S, col, scale, shift, lo, hi, b, out):
+    """:func:`_pi_1d_dense` at lag 1 of column ``col`` of each episode p of S
+    (T, P, D); returns the number of NaN results (non-finite input)."""
     T, P = S.shape[0], S.shape[1]
     x = np.empty(T)
     bad = 0
     for p in range(P):
         for t in range(T):
             x[t] = S[t, p, col] * scale + shift
-        v = _pi_1d_dense(x, lo, hi, b, lag)
+        v = _pi_1d_lag1(x, lo, hi, b)
         bad += v != v
         out[p] = v
     return bad

@@ -574,7 +574,7 @@ class BinnedEstimator(Estimator):
         if measure == "pi":
             self._warn_cells("predictive_information", T - 1, spec[6] ** 2, stacklevel=4)
             if d == 1 and b * b <= 4 * (T - 1) + 4096:  # pi_kernel's dense 1-D branch
-                return K.pi_batch_1d, True, (float(lo[0]), float(hi[0]), b, 1), div
+                return K.pi_batch_1d, True, (float(lo[0]), float(hi[0]), b), div
             return K.pi_batch, False, (lo, hi, bins, 1), div
         self._warn_cells("entropy", T, spec[6], stacklevel=4)
         if d == 1:  # entropy_kernel's 1-D branch

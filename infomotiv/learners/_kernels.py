@@ -69,8 +69,24 @@ def pgpe_coefficients(rewards, m, b, first, shaping):
     (``shaping`` 1) ``c_mu = (u+ - u-)/2`` and ``c_sigma = (u+ + u-)/2`` (the
     ranks have mean 0, so the baseline is 0). m and b are tracked either way.
     """
+    if shaping == SHAPING_CENTERED_RANKS:
+        k = rewards.size // 2
+        m, b, mean_pair = _max_and_baseline(rewards, m, b, first)
+        c_mu = np.zeros(k)
+        c_sigma = np.zeros(k)
+        u = centered_ranks(rewards)
+        for j in range(k):
+            c_mu[j] = 0.5 * (u[2 * j] - u[2 * j + 1])
+            c_sigma[j] = 0.5 * (u[2 * j] + u[2 * j + 1])
+        return c_mu, c_sigma, m, b, mean_pair
+    return max_reward_coefficients(rewards, m, b, first)
+
+
+@njit(cache=True, inline="always")
+def _max_and_baseline(rewards, m, b, first):
+    """Steps (1) and (2): the maximal reward, this batch included, and the
+    baseline from the first batch; with the batch's mean pair reward."""
     k = rewards.size // 2
-    # (1) maximal reward, this batch included
     for r in rewards:
         if r > m:
             m = r
@@ -78,17 +94,19 @@ def pgpe_coefficients(rewards, m, b, first, shaping):
     for j in range(k):
         mean_pair += 0.5 * (rewards[2 * j] + rewards[2 * j + 1])
     mean_pair /= k
-    # (2) baseline from the first batch
     if first:
         b = mean_pair
+    return m, b, mean_pair
+
+
+@njit(cache=True)
+def max_reward_coefficients(rewards, m, b, first):
+    """:func:`pgpe_coefficients` with the paper's max-reward normalisation
+    (without the centred ranks' code, which the paper's form never compiles)."""
+    k = rewards.size // 2
+    m, b, mean_pair = _max_and_baseline(rewards, m, b, first)
     c_mu = np.zeros(k)
     c_sigma = np.zeros(k)
-    if shaping == SHAPING_CENTERED_RANKS:
-        u = centered_ranks(rewards)
-        for j in range(k):
-            c_mu[j] = 0.5 * (u[2 * j] - u[2 * j + 1])
-            c_sigma[j] = 0.5 * (u[2 * j] + u[2 * j + 1])
-        return c_mu, c_sigma, m, b, mean_pair
     # (3) per-pair coefficients; a vanishing denominator gives a zero step
     m_b = m - b
     for j in range(k):
@@ -215,7 +233,7 @@ def pgpe_update(mu, sigma, eps, rewards, m, b, first, alpha, alpha_sigma, delta,
     ``eps``. Returns (new_mu, new_sigma, new_m, new_b); inputs are not changed.
     """
     k = eps.shape[0]
-    c_mu, c_sigma, m, b, mean_pair = pgpe_coefficients(rewards, m, b, first, SHAPING_MAX_REWARD)
+    c_mu, c_sigma, m, b, mean_pair = max_reward_coefficients(rewards, m, b, first)
     d_mu, d_sigma = pgpe_sums(sigma, eps, c_mu, c_sigma)
     new_mu = sgd_step(mu, d_mu, k, alpha)
     new_sigma = pgpe_sigma_step(sigma, d_sigma, k, alpha_sigma, floor, np.inf)
