@@ -5,10 +5,10 @@ A binned H or one-step PI call at T = 2000 (one cart-pole episode) against
 walk, 30 bins on [-pi, pi], normalised as the run's IRF is): if the API added
 nothing per call the ratio would be 1 (the work is linear in T); the target
 of issue 24 is at most 1.5, i.e. the per-call overhead at most half the work
-of a T = 2000 call. Also shown: the jitted kernel alone at T = 2000 (what the
-public method calls after its checks) and the run loop's fast path per
-episode (:meth:`Estimator._batch_irf` on a batch of 4 episodes, validation
-done once per run).
+of a T = 2000 call. Also shown: the jitted kernel alone at T = 2000 (the 1-D
+kernel the public method calls for one plain column after its checks) and
+the run loop's fast path per episode (:meth:`Estimator._batch_irf` on a batch
+of 4 episodes, validation done once per run).
 
 Rounds are interleaved, each the best of 40 short bursts (20 calls at
 T = 2000, one at T = 2e5), and the best over rounds is shown: on a loaded
@@ -47,16 +47,14 @@ def main() -> None:
     args = ap.parse_args()
     est = estimators.get("binned", bins=30, range=(-math.pi, math.pi), normalise=True)
     small, big = trace(2000), trace(200_000, seed=1)
-    lo, hi, b = np.array([-math.pi]), np.array([math.pi]), np.array([30])
-    s2 = small.reshape(-1, 1)
     S = np.repeat(small.reshape(-1, 1, 1), 4, axis=1)  # a batch of 4 episodes
     cols, one, zero = np.array([0]), np.array([1.0]), np.array([0.0])
     calls = {
         "PI": (lambda: est.predictive_information(small), lambda: est.predictive_information(big),
-               lambda: K.pi_kernel(s2, lo, hi, b, 1),
+               lambda: K._pi_1d_lag1(small, -math.pi, math.pi, 30),
                lambda: est._batch_irf("pi", S, cols, one, zero)),
         "H": (lambda: est.entropy(small), lambda: est.entropy(big),
-              lambda: K.entropy_kernel(s2, cols, lo, hi, b),
+              lambda: K._entropy_1d(small, -math.pi, math.pi, 30),
               lambda: est._batch_irf("entropy", S, cols, one, zero)),
     }  # fmt: skip
     for fns in calls.values():

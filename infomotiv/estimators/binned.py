@@ -284,6 +284,74 @@ class BinnedEstimator(Estimator):
             + (f" ({total} in all)" if total != d else "")
         )
 
+    # -- one fixed-range column: the public methods without the general machinery --
+    def _one_column(self) -> tuple[float, float, int, float] | None:
+        """(lo, hi, bins, log|S|) where one column's H and PI can go straight to
+        the 1-D kernels (plug-in, fixed finite-width edges, not circular), else None."""
+        plan = self.__dict__.get("_one_column_plan", False)
+        if plan is False:
+            plan = None
+            if self._method == CK.NONE and self._range is not None:
+                try:
+                    spec = self._column_spec(1, 0, 1, "x")
+                except ValueError:  # a per-column spec for more columns
+                    spec = None
+                if spec is not None and spec[5] is None and not spec[7]:
+                    plan = (float(spec[1][0]), float(spec[2][0]), int(spec[0][0]), spec[4])
+            self.__dict__["_one_column_plan"] = plan
+        return plan
+
+    @staticmethod
+    def _plain_column(x: Any, min_samples: int) -> np.ndarray | None:
+        """``x`` as a 1-D float64 view where it is one C-contiguous float64 column
+        of enough samples (what check_samples would pass unchanged), else None."""
+        if type(x) is not np.ndarray or x.dtype != np.float64 or not x.flags.c_contiguous:
+            return None
+        if x.ndim == 1:
+            col = x
+        elif x.ndim == 2 and x.shape[1] == 1:
+            col = x[:, 0]
+        else:
+            return None
+        return col if col.shape[0] >= min_samples else None
+
+    def _unit(self, log_alphabet: float) -> float:
+        return self._divisor(log_alphabet) if self.normalise else self._log_base
+
+    def entropy(self, x: Any) -> float:
+        """Joint entropy H(X) of the columns of ``x`` ((n,) or (n, d))."""
+        plan = self._one_column()
+        col = None if plan is None else self._plain_column(x, 2)
+        if col is not None:
+            lo, hi, b, log_s = plan
+            self._warn_cells("entropy", col.shape[0], b, stacklevel=3)
+            h = K._entropy_1d(col, lo, hi, b)
+            if h == h:  # NaN: non-finite input, reported by the general path
+                return h / self._unit(log_s)
+        return super().entropy(x)
+
+    def predictive_information(self, s: Any, lag: int = 1, past: int = 1, future: int = 1) -> float:
+        """Predictive information between a past and a future block of a series.
+
+        I(S_{t-past+1..t} ; S_{t+lag..t+lag+future-1}) (Bialek et al. 2001);
+        with the defaults the paper's one-step PI I(S_t ; S_{t+1}), Eq. (2).
+        ``s`` is (T,) or (T, d) with time in rows; uses the
+        T - lag - past - future + 2 block pairs. Normalised values divide by
+        min(past, future) * log|S|.
+        """
+        plan = self._one_column()
+        if plan is not None and lag.__class__ is int and lag == 1 and past.__class__ is int:
+            col = self._plain_column(s, 3) if past == 1 and future.__class__ is int else None
+            if col is not None and future == 1:
+                lo, hi, b, log_s = plan
+                n = col.shape[0] - 1
+                if b * b <= 4 * n + 4096:  # pi_kernel's dense 1-D branch
+                    self._warn_cells("predictive_information", n, b * b, stacklevel=3)
+                    i = K._pi_1d_lag1(col, lo, hi, b)
+                    if i == i:
+                        return i / self._unit(log_s)
+        return super().predictive_information(s, lag, past, future)
+
     def _check(self, x: Any, name: str, min_samples: int = 2) -> np.ndarray:
         x = exact_integers(x, name, self._range is not None)
         return super()._check(x, name, min_samples)
