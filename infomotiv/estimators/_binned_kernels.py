@@ -120,7 +120,7 @@ def joint_codes(X, cols, lo, hi, bins):
     return codes, K, bad
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _xlogx_sum_dense(counts):
     s = 0.0
     for c in counts:
@@ -278,7 +278,7 @@ def _pi_1d_lag1(s, lo, hi, b):
         prev = c
     if bad:
         return np.nan
-    return _mi_of_dense_table(joint, b, T - 1)
+    return _mi_of_rect_table(joint, b, b, T - 1)
 
 
 @njit(cache=True)
@@ -456,7 +456,7 @@ def mi_null(a, Ka, b, Kb, perms):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _mi_of_rect_table(joint, Ka, Kb, n):
     """I(A;B) in nats from a dense Ka x Kb table of pair counts (row = A)."""
     s_ab = 0.0

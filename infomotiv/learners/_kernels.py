@@ -99,7 +99,7 @@ def _max_and_baseline(rewards, m, b, first):
     return m, b, mean_pair
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def max_reward_coefficients(rewards, m, b, first):
     """:func:`pgpe_coefficients` with the paper's max-reward normalisation
     (without the centred ranks' code, which the paper's form never compiles)."""
@@ -120,7 +120,7 @@ def max_reward_coefficients(rewards, m, b, first):
     return c_mu, c_sigma, m, b, mean_pair
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def pgpe_sums(sigma, eps, c_mu, c_sigma):
     """Pair sums d_mu_i = sum_k c_mu_k eps_ki and d_sigma_i = sum_k c_sigma_k (eps_ki^2 - s_i^2)."""
     k, n = eps.shape
@@ -139,7 +139,7 @@ def pgpe_sums(sigma, eps, c_mu, c_sigma):
     return d_mu, d_sigma
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def pgpe_sigma_step(sigma, d_sigma, k, alpha_sigma, floor, max_change):
     """sigma_i + alpha_sigma d_sigma_i / (k sigma_i), within a factor 1 +- max_change, >= floor."""
     n = sigma.size
@@ -159,7 +159,7 @@ def pgpe_sigma_step(sigma, d_sigma, k, alpha_sigma, floor, max_change):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sgd_step(mu, d_mu, k, alpha):
     """mu + alpha d_mu / k: the paper's plain gradient step."""
     n = mu.size
