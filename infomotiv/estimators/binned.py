@@ -367,7 +367,8 @@ class BinnedEstimator(Estimator):
             lo, hi = K.column_ranges(X)
             if spec[5] is None and lo.shape[0] == 1:
                 # one column: its width checked with floats, not four ufuncs
-                if not math.isinf(hi[0] - lo[0]) or math.isinf(lo[0]) or math.isinf(hi[0]):
+                l0, h0 = float(lo[0]), float(hi[0])  # Python floats: no overflow warning
+                if not math.isinf(h0 - l0) or math.isinf(l0) or math.isinf(h0):
                     return X, lo, hi
         circ = spec[5]
         if circ is not None:
