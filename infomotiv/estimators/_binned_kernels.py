@@ -120,7 +120,7 @@ def joint_codes(X, cols, lo, hi, bins):
     return codes, K, bad
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _xlogx_sum_dense(counts):
     s = 0.0
     for c in counts:
@@ -260,7 +260,31 @@ def _mi_of_dense_table(joint, K, n):
 
 
 @njit(cache=True)
+def _pi_1d_lag1(s, lo, hi, b):
+    """:func:`_pi_1d_dense` for lag 1 (compiled alone by the run loop's fast path)."""
+    T = s.shape[0]
+    span = hi - lo
+    w = b / span if span > 0 else 0.0
+    bm = b - 1.0
+    joint = np.zeros(b * b, np.int64)
+    bad = 0
+    prev = _bin_index(s[0], lo, w, bm)
+    bad += _not_finite(s[0])
+    for t in range(1, T):
+        v = s[t]
+        bad += _not_finite(v)
+        c = _bin_index(v, lo, w, bm)
+        joint[prev * b + c] += 1
+        prev = c
+    if bad:
+        return np.nan
+    return _mi_of_rect_table(joint, b, b, T - 1)
+
+
+@njit(cache=True)
 def _pi_1d_dense(s, lo, hi, b, lag):
+    if lag == 1:
+        return _pi_1d_lag1(s, lo, hi, b)
     T = s.shape[0]
     n = T - lag
     span = hi - lo
@@ -268,27 +292,17 @@ def _pi_1d_dense(s, lo, hi, b, lag):
     bm = b - 1.0
     joint = np.zeros(b * b, np.int64)
     bad = 0
-    if lag == 1:
-        prev = _bin_index(s[0], lo, w, bm)
-        bad += _not_finite(s[0])
-        for t in range(1, T):
-            v = s[t]
-            bad += _not_finite(v)
-            c = _bin_index(v, lo, w, bm)
-            joint[prev * b + c] += 1
-            prev = c
-    else:
-        ring = np.empty(lag, np.int64)
-        for t in range(lag):
-            bad += _not_finite(s[t])
-            ring[t] = _bin_index(s[t], lo, w, bm)
-        for t in range(lag, T):
-            v = s[t]
-            bad += _not_finite(v)
-            c = _bin_index(v, lo, w, bm)
-            k = t % lag
-            joint[ring[k] * b + c] += 1
-            ring[k] = c
+    ring = np.empty(lag, np.int64)
+    for t in range(lag):
+        bad += _not_finite(s[t])
+        ring[t] = _bin_index(s[t], lo, w, bm)
+    for t in range(lag, T):
+        v = s[t]
+        bad += _not_finite(v)
+        c = _bin_index(v, lo, w, bm)
+        k = t % lag
+        joint[ring[k] * b + c] += 1
+        ring[k] = c
     if bad:
         return np.nan
     return _mi_of_dense_table(joint, b, n)
@@ -442,7 +456,7 @@ def mi_null(a, Ka, b, Kb, perms):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _mi_of_rect_table(joint, Ka, Kb, n):
     """I(A;B) in nats from a dense Ka x Kb table of pair counts (row = A)."""
     s_ab = 0.0
@@ -455,8 +469,10 @@ def _mi_of_rect_table(joint, Ka, Kb, n):
             c = joint[base + j]
             row += c
             col[j] += c
-            s_ab += _xlogx(c)
-        s_a += _xlogx(row)
+            if c > 1:  # 0 log 0 = 1 log 1 = 0: adding them changes no bit of the sum
+                s_ab += _xlogx(c)
+        if row > 1:
+            s_a += _xlogx(row)
     return _clamp0(np.log(n) + (s_ab - s_a - _xlogx_sum_dense(col)) / n)
 
 
@@ -507,3 +523,79 @@ def embed_codes(C, bins, start, length, count):
                 codes[t] = codes[t] * b + C[start + t + r, j]
             K *= b
     return codes, K
+
+
+# -- many episodes in one call (the run loop's fast path, issue 24) ------------------------
+# Each episode's columns are mapped affinely (v * scale + shift, as the run loop's
+# numpy code does it) into a scratch (T, d) array that goes through the very kernel
+# the public API uses for that input, so the numbers are the API's, bit for bit.
+# The 1-D dense variants compile only the one-column code (a fraction of the
+# general kernels' compile time); the caller picks them where pi_kernel and
+# entropy_kernel would take that branch themselves.
+@njit(cache=True)
+def _episode_columns(S, p, cols, scale, shift, x):
+    T = S.shape[0]
+    for t in range(T):
+        for j in range(cols.shape[0]):
+            x[t, j] = S[t, p, cols[j]] * scale[j] + shift[j]
+
+
+@njit(cache=True)
+def pi_batch_1d(S, col, scale, shift, lo, hi, b, out):
+    """:func:`_pi_1d_dense` at lag 1 of column ``col`` of each episode p of S
+    (T, P, D); returns the number of NaN results (non-finite input)."""
+    T, P = S.shape[0], S.shape[1]
+    x = np.empty(T)
+    bad = 0
+    for p in range(P):
+        for t in range(T):
+            x[t] = S[t, p, col] * scale + shift
+        v = _pi_1d_lag1(x, lo, hi, b)
+        bad += v != v
+        out[p] = v
+    return bad
+
+
+@njit(cache=True)
+def entropy_batch_1d(S, col, scale, shift, lo, hi, b, out):
+    """:func:`_entropy_1d` of column ``col`` of each episode p of S (T, P, D);
+    returns the number of NaN results."""
+    T, P = S.shape[0], S.shape[1]
+    x = np.empty(T)
+    bad = 0
+    for p in range(P):
+        for t in range(T):
+            x[t] = S[t, p, col] * scale + shift
+        v = _entropy_1d(x, lo, hi, b)
+        bad += v != v
+        out[p] = v
+    return bad
+
+
+@njit(cache=True)
+def pi_batch(S, cols, scale, shift, lo, hi, bins, lag, out):
+    """:func:`pi_kernel` of the columns ``cols`` of each episode of S (T, P, D);
+    returns the number of NaN results."""
+    x = np.empty((S.shape[0], cols.shape[0]))
+    bad = 0
+    for p in range(S.shape[1]):
+        _episode_columns(S, p, cols, scale, shift, x)
+        v = pi_kernel(x, lo, hi, bins, lag)
+        bad += v != v
+        out[p] = v
+    return bad
+
+
+@njit(cache=True)
+def entropy_batch(S, cols, scale, shift, lo, hi, bins, out):
+    """:func:`entropy_kernel` of the columns ``cols`` of each episode of S (T, P, D);
+    returns the number of NaN results."""
+    x = np.empty((S.shape[0], cols.shape[0]))
+    idx = np.arange(cols.shape[0])
+    bad = 0
+    for p in range(S.shape[1]):
+        _episode_columns(S, p, cols, scale, shift, x)
+        v = entropy_kernel(x, idx, lo, hi, bins)
+        bad += v != v
+        out[p] = v
+    return bad

@@ -67,6 +67,12 @@ def _check_pair(pair: Any, name: str) -> tuple[float, float]:
     return lo, hi
 
 
+def _wide(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Columns with finite edges whose width hi - lo overflows a float."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.isinf(hi - lo) & np.isfinite(lo) & np.isfinite(hi)
+
+
 def _check_circular(circular: Any) -> tuple[bool, ...] | bool:
     def one(v: Any, name: str) -> bool:
         if not isinstance(v, (bool, np.bool_)):
@@ -227,6 +233,7 @@ class BinnedEstimator(Estimator):
         if not isinstance(normalise, (bool, np.bool_)):
             raise TypeError(f"normalise must be True or False, got {normalise!r}")
         self._spec_cache: dict[tuple[int, int], tuple] = {}
+        self._batch_plans: dict[tuple, Any] = {}
 
     # -- per-column specification ---------------------------------------------
     def _column_spec(self, d: int, offset: int, total: int, what: str):
@@ -257,6 +264,8 @@ class BinnedEstimator(Estimator):
             float(sum(math.log(v) for v in b)),
             np.array(circ, dtype=bool) if any(circ) else None,
             math.prod(b),
+            # fixed edges: is any (non-circular) column's hi - lo beyond a float?
+            None if lo is None else bool(_wide(lo, hi).any()),
         )
         self._spec_cache[key] = spec
         return spec
@@ -275,6 +284,74 @@ class BinnedEstimator(Estimator):
             + (f" ({total} in all)" if total != d else "")
         )
 
+    # -- one fixed-range column: the public methods without the general machinery --
+    def _one_column(self) -> tuple[float, float, int, float] | None:
+        """(lo, hi, bins, log|S|) where one column's H and PI can go straight to
+        the 1-D kernels (plug-in, fixed finite-width edges, not circular), else None."""
+        plan = self.__dict__.get("_one_column_plan", False)
+        if plan is False:
+            plan = None
+            if self._method == CK.NONE and self._range is not None:
+                try:
+                    spec = self._column_spec(1, 0, 1, "x")
+                except ValueError:  # a per-column spec for more columns
+                    spec = None
+                if spec is not None and spec[5] is None and not spec[7]:
+                    plan = (float(spec[1][0]), float(spec[2][0]), int(spec[0][0]), spec[4])
+            self.__dict__["_one_column_plan"] = plan
+        return plan
+
+    @staticmethod
+    def _plain_column(x: Any, min_samples: int) -> np.ndarray | None:
+        """``x`` as a 1-D float64 view where it is one C-contiguous float64 column
+        of enough samples (what check_samples would pass unchanged), else None."""
+        if type(x) is not np.ndarray or x.dtype != np.float64 or not x.flags.c_contiguous:
+            return None
+        if x.ndim == 1:
+            col = x
+        elif x.ndim == 2 and x.shape[1] == 1:
+            col = x[:, 0]
+        else:
+            return None
+        return col if col.shape[0] >= min_samples else None
+
+    def _unit(self, log_alphabet: float) -> float:
+        return self._divisor(log_alphabet) if self.normalise else self._log_base
+
+    def entropy(self, x: Any) -> float:
+        """Joint entropy H(X) of the columns of ``x`` ((n,) or (n, d))."""
+        plan = self._one_column()
+        col = None if plan is None else self._plain_column(x, 2)
+        if col is not None:
+            lo, hi, b, log_s = plan
+            self._warn_cells("entropy", col.shape[0], b, stacklevel=3)
+            h = K._entropy_1d(col, lo, hi, b)
+            if h == h:  # NaN: non-finite input, reported by the general path
+                return h / self._unit(log_s)
+        return super().entropy(x)
+
+    def predictive_information(self, s: Any, lag: int = 1, past: int = 1, future: int = 1) -> float:
+        """Predictive information between a past and a future block of a series.
+
+        I(S_{t-past+1..t} ; S_{t+lag..t+lag+future-1}) (Bialek et al. 2001);
+        with the defaults the paper's one-step PI I(S_t ; S_{t+1}), Eq. (2).
+        ``s`` is (T,) or (T, d) with time in rows; uses the
+        T - lag - past - future + 2 block pairs. Normalised values divide by
+        min(past, future) * log|S|.
+        """
+        plan = self._one_column()
+        if plan is not None and lag.__class__ is int and lag == 1 and past.__class__ is int:
+            col = self._plain_column(s, 3) if past == 1 and future.__class__ is int else None
+            if col is not None and future == 1:
+                lo, hi, b, log_s = plan
+                n = col.shape[0] - 1
+                if b * b <= 4 * n + 4096:  # pi_kernel's dense 1-D branch
+                    self._warn_cells("predictive_information", n, b * b, stacklevel=3)
+                    i = K._pi_1d_lag1(col, lo, hi, b)
+                    if i == i:
+                        return i / self._unit(log_s)
+        return super().predictive_information(s, lag, past, future)
+
     def _check(self, x: Any, name: str, min_samples: int = 2) -> np.ndarray:
         x = exact_integers(x, name, self._range is not None)
         return super()._check(x, name, min_samples)
@@ -284,8 +361,15 @@ class BinnedEstimator(Estimator):
         the wrap point mid-bin, columns whose hi - lo overflows halved."""
         if spec[1] is not None:
             lo, hi = spec[1], spec[2]
+            if spec[5] is None and not spec[7]:  # fixed finite-width edges: nothing to do
+                return X, lo, hi
         else:
             lo, hi = K.column_ranges(X)
+            if spec[5] is None and lo.shape[0] == 1:
+                # one column: its width checked with floats, not four ufuncs
+                l0, h0 = float(lo[0]), float(hi[0])  # Python floats: no overflow warning
+                if not math.isinf(h0 - l0) or math.isinf(l0) or math.isinf(h0):
+                    return X, lo, hi
         circ = spec[5]
         if circ is not None:
             X, lo, hi = X.copy(), lo.copy(), hi.copy()
@@ -294,8 +378,7 @@ class BinnedEstimator(Estimator):
                 r = np.mod(X[:, j] - lo[j] + period / (2 * spec[0][j]), period)
                 r[r >= period] = 0.0  # a tiny negative can round up to P
                 X[:, j], lo[j], hi[j] = r, 0.0, period
-        with np.errstate(over="ignore", invalid="ignore"):
-            wide = np.isinf(hi - lo) & np.isfinite(lo) & np.isfinite(hi)
+        wide = _wide(lo, hi)
         if wide.any():
             # halving is exact, so floor((v - lo) * bins / (hi - lo)) is unchanged
             X, lo, hi = X.copy(), lo.copy(), hi.copy()
@@ -555,3 +638,59 @@ class BinnedEstimator(Estimator):
     def _log_alphabet_mi(self, X: np.ndarray, Y: np.ndarray) -> float:
         sx, sy = self._mi_specs(X, Y)
         return min(sx[4], sy[4])
+
+    # -- many episodes at once (the run loop's fast path) -------------------------
+    def _batch_irf(
+        self, measure: str, S: np.ndarray, cols: np.ndarray, scale: np.ndarray, shift: np.ndarray
+    ) -> np.ndarray | None:
+        """``predictive_information(s, lag=1)`` (``measure="pi"``) or ``entropy(s)``
+        of each episode's ``s = S[:, p, cols] * scale + shift``, in one jitted call.
+
+        ``S`` (T, P, D) float64 C-contiguous holds P episodes' sensors, ``cols``
+        (int64), ``scale`` and ``shift`` (float64) one entry per used column: the
+        caller (:func:`infomotiv.experiments.run`) validated them once. The
+        values are those of the public methods bit for bit (the same kernels on
+        the same numbers), and the undersampling warning is the same. Returns
+        None where this fast path does not apply (a bias correction, circular
+        columns, data-adaptive edges, a range wider than a float, or a non-finite
+        value, which the public method then reports): the caller then uses the
+        public method per episode.
+        """
+        T, P = S.shape[0], S.shape[1]
+        key = (measure, cols.shape[0], T)
+        plan = self._batch_plans.get(key)
+        if plan is None:
+            plan = self._batch_plans[key] = self._batch_plan(measure, cols.shape[0], T)
+        if plan is False:
+            return None
+        kernel, one_d, args, div = plan
+        out = np.empty(P)
+        if one_d:
+            bad = kernel(S, int(cols[0]), float(scale[0]), float(shift[0]), *args, out)
+        else:
+            bad = kernel(S, cols, scale, shift, *args, out)
+        return None if bad else out / div
+
+    def _batch_plan(self, measure: str, d: int, T: int) -> tuple | bool:
+        """(kernel, 1-D?, its arguments, divisor) of :meth:`_batch_irf`, or False.
+
+        Made once per (measure, columns, T); warns of undersampling then (a run
+        warns once, not once per batch).
+        """
+        if self._method != CK.NONE or self._range is None or T < 3:
+            return False
+        spec = self._column_spec(d, 0, d, "s" if measure == "pi" else "x")
+        bins, lo, hi = spec[0], spec[1], spec[2]
+        if spec[5] is not None or not np.isfinite(hi - lo).all():
+            return False
+        div = self._divisor(spec[4]) if self.normalise else self._log_base
+        b = int(bins[0])
+        if measure == "pi":
+            self._warn_cells("predictive_information", T - 1, spec[6] ** 2, stacklevel=4)
+            if d == 1 and b * b <= 4 * (T - 1) + 4096:  # pi_kernel's dense 1-D branch
+                return K.pi_batch_1d, True, (float(lo[0]), float(hi[0]), b), div
+            return K.pi_batch, False, (lo, hi, bins, 1), div
+        self._warn_cells("entropy", T, spec[6], stacklevel=4)
+        if d == 1:  # entropy_kernel's 1-D branch
+            return K.entropy_batch_1d, True, (float(lo[0]), float(hi[0]), b), div
+        return K.entropy_batch, False, (lo, hi, bins), div
