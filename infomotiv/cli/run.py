@@ -3,7 +3,8 @@
 
 ``infomotiv run cartpole-swingup --irf pi --gamma 0.0125 --batches 2000 --seed 3
 --out results/`` shows a progress bar and writes ``results/<run_id>.npz`` and
-``.json`` atomically (every ``--save-every`` batches and at the end).
+``.json`` atomically (a checkpoint every 60 s, or every ``--save-every`` batches, and at
+the end).
 """
 
 from __future__ import annotations
@@ -41,7 +42,10 @@ __all__ = ["run_command"]
     help="Directory for <run_id>.npz / .json.",
 )
 @component_options
-@click.option("--save-every", type=int, default=100, show_default=True, help="Checkpoint period.")
+@click.option(
+    "--save-every", type=click.IntRange(min=1), default=None,
+    help="Checkpoint every N batches (default: every 60 s of the run).",
+)  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def run_command(
     task: str,
@@ -50,7 +54,7 @@ def run_command(
     batches: int,
     seed: int,
     out: Path,
-    save_every: int,
+    save_every: int | None,
     quiet: bool,
     **components: Any,
 ) -> None:
