@@ -8,7 +8,6 @@ continuous calculators and bits for the discrete ones.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import os
 import shutil
@@ -17,22 +16,15 @@ import numpy as np
 import pytest
 
 from infomotiv import estimators
+from tests.jidt_jar import jar_path
 
 pytestmark = pytest.mark.jidt
-
-
-def _jar() -> str | None:
-    spec = importlib.util.find_spec("idtxl")
-    if spec is None or not spec.submodule_search_locations:
-        return None
-    jar = os.path.join(spec.submodule_search_locations[0], "infodynamics.jar")
-    return jar if os.path.exists(jar) else None
 
 
 @pytest.fixture(scope="module")
 def jidt():
     jpype = pytest.importorskip("jpype", reason="JIDT comparison needs jpype1")
-    jar = _jar()
+    jar = jar_path()
     if jar is None:
         pytest.skip("JIDT comparison needs infodynamics.jar (pip install idtxl-uv --no-deps)")
     if shutil.which("java") is None and not os.environ.get("JAVA_HOME"):

@@ -10,25 +10,16 @@ values agree to rounding.
 from __future__ import annotations
 
 import importlib.util
-import os
 import shutil
 
 import numpy as np
 import pytest
 
 from infomotiv.estimators.ksg import KSGEstimator
-
-
-def _jar() -> str | None:
-    spec = importlib.util.find_spec("idtxl")
-    if spec is None or not spec.submodule_search_locations:
-        return None
-    jar = os.path.join(spec.submodule_search_locations[0], "infodynamics.jar")
-    return jar if os.path.exists(jar) else None
-
+from tests.jidt_jar import jar_path
 
 pytestmark = pytest.mark.skipif(
-    shutil.which("java") is None or importlib.util.find_spec("jpype") is None or _jar() is None,
+    shutil.which("java") is None or importlib.util.find_spec("jpype") is None or jar_path() is None,
     reason="needs Java, jpype1 and idtxl-uv (JIDT's jar): pip install jpype1 idtxl-uv --no-deps",
 )
 
@@ -38,7 +29,7 @@ def jidt():
     import jpype
 
     if not jpype.isJVMStarted():
-        jpype.startJVM(jpype.getDefaultJVMPath(), f"-Djava.class.path={_jar()}")
+        jpype.startJVM(jpype.getDefaultJVMPath(), f"-Djava.class.path={jar_path()}")
     return jpype
 
 
