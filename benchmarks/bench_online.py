@@ -93,7 +93,8 @@ def main() -> None:
         )
         print(f"W = {W:5d}: update_many {1 / t_many:12,.0f} samples/s ({t_batch / t_many:8.0f}x), "
               f"update {1 / t_calls:10,.0f} calls/s ({t_batch / t_calls:6.0f}x), "
-              f"batch recompute {1 / t_batch:8,.0f} steps/s; max |online - batch| {err:.1e}")  # fmt: skip
+              f"batch recompute {1 / t_batch:8,.0f} steps/s; "
+              f"max |online - batch| {err:.1e}")  # fmt: skip
 
 
 if __name__ == "__main__":

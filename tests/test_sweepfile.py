@@ -232,5 +232,5 @@ def test_cli_list_paper_names_and_errors(tmp_path):
     assert res.exit_code != 0 and "dask" in res.stderr
     res = runner.invoke(main, ["sweep", "--help"])
     text = " ".join(res.stdout.split())
-    assert "[default: 0.0, 0.0125, 0.025, 0.0375, 0.05]" in text and "--scheduler" in text
+    assert "[default: 0.0, 0.0125, 0.025, 0.0375, 0.05; x>=0.0]" in text and "--scheduler" in text
     assert not list(tmp_path.glob("*.npz")) and store.read_manifest(tmp_path) is None

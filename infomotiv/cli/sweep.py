@@ -81,11 +81,11 @@ def _is_file(source: str) -> bool:
 @component_options
 @click.option(
     "--dry-run", is_flag=True,
-    help="Print the runs, episodes and estimated CPU-hours (measured) and exit.",
+    help="Print the runs, episodes and estimated CPU hours (measured) and exit.",
 )  # fmt: skip
 @click.option(
     "--cost-batches", type=int, default=2, show_default=True,
-    help="With --dry-run: batches timed per group of alike runs for the CPU-hours "
+    help="With --dry-run: batches timed per group of alike runs for the CPU hours "
     "estimate (0: count runs only).",
 )  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress bar.")

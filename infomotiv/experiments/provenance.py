@@ -36,6 +36,7 @@ import platform
 import shlex
 import subprocess
 import sys
+import threading
 from collections.abc import Iterator, Mapping, Sequence
 from importlib import metadata
 from pathlib import Path
@@ -51,7 +52,9 @@ PACKAGES = ("numpy", "scipy", "numba", "mujoco")
 #: imported module -> distribution, stated where the run's process used them
 OPTIONAL = {"cma": "cma", "distributed": "dask"}
 
-_CALL: dict[str, str] | None = None  # set by the sweep that dispatched this run
+# set by the sweep that dispatched this run; per thread, since a threaded engine
+# (or two sweeps in one process) runs several at once
+_CALL = threading.local()
 
 
 def utc_now() -> str:
@@ -75,17 +78,18 @@ def command_line(argv: Sequence[str] | None = None) -> str:
 def calling(call: Mapping[str, str] | None) -> Iterator[None]:
     """Within the block, records state ``call`` (``command``, ``entry``): a sweep's
     worker writes the command line of the process that started the sweep."""
-    global _CALL
-    before, _CALL = _CALL, (dict(call) if call else None)
+    before = getattr(_CALL, "call", None)
+    _CALL.call = dict(call) if call else None
     try:
         yield
     finally:
-        _CALL = before
+        _CALL.call = before
 
 
 def this_call(entry: str) -> dict[str, str]:
     """``{"command": command_line(), "entry": entry}``, or the dispatching sweep's."""
-    return dict(_CALL) if _CALL else {"command": command_line(), "entry": entry}
+    call = getattr(_CALL, "call", None)
+    return dict(call) if call else {"command": command_line(), "entry": entry}
 
 
 def _version(dist: str) -> str | None:

@@ -17,10 +17,14 @@ import numpy as np
 import infomotiv, mujoco
 from infomotiv import tasks
 from infomotiv.tasks.hexapod import handset_cpg_theta, central_handset_theta
+
 print(infomotiv.__file__, mujoco.__version__, np.__version__)
 out = {}
 rng = np.random.default_rng(2020)
-cases = {"central": [central_handset_theta(), rng.normal(0, 2, 32)], "modular": [handset_cpg_theta()]}
+cases = {
+    "central": [central_handset_theta(), rng.normal(0, 2, 32)],
+    "modular": [handset_cpg_theta()],
+}
 for layout, th in cases.items():
     task = tasks.get("hexapod-locomotion", horizon=250, layout=layout, start_noise=0.05)
     eps = [task.evaluate(t, seed=3 + i) for i, t in enumerate(th)]
@@ -35,7 +39,7 @@ th = np.random.default_rng(2021).normal(0, 2, (2, 156))
 for h in (0.0, 0.2):
     task = tasks.get("hexapod-rescue", wall_height=h, horizon=200)
     eps = [task.evaluate(t, seed=5 + i) for i, t in enumerate(th)]
-    k = f"h{int(h*10)}"
+    k = f"h{int(h * 10)}"
     out[f"{k}_theta"] = th
     out[f"{k}_r_ex"] = np.array([e.r_ex for e in eps])
     out[f"{k}_sensors"] = np.array([e.sensors for e in eps])
