@@ -274,7 +274,16 @@ def _jidt_window(jar: str | None, w: int):
         calc.setObservations(row(src), row(tgt))
         return float(calc.computeAverageLocalOfObservations())
 
-    return mi, te
+    jint = jpype.JArray(jpype.JInt, 1)
+
+    def cte(src, tgt, cond):
+        # TE src -> tgt conditioned on cond_t (history 1, lag 1: our condition_lag=1)
+        calc = configure(pkg.ConditionalTransferEntropyCalculatorKraskov())
+        calc.initialise(1, 1, 1, 1, 1, jint([1]), jint([1]), jint([1]))
+        calc.setObservations(row(src), row(tgt), col(cond[:, None]))
+        return float(calc.computeAverageLocalOfObservations())
+
+    return mi, te, cte
 
 
 def _ar1(n: int, a: float, seed: int) -> np.ndarray:
@@ -288,7 +297,8 @@ def _ar1(n: int, a: float, seed: int) -> np.ndarray:
 
 
 def theiler_rows(jar: str | None, w: int, repeats: int) -> str:
-    """infomotiv theiler=w against JIDT DYN_CORR_EXCL=w, MI and TE, back to back."""
+    """infomotiv theiler=w against JIDT DYN_CORR_EXCL=w, MI, TE and conditional TE
+    (source -> target given a third process driven by the source), back to back."""
     jidt = _jidt_window(jar, w)
     est = estimators.get("ksg", k=K, base="e", standardise=False, theiler=w)
     lines = [
@@ -298,15 +308,20 @@ def theiler_rows(jar: str | None, w: int, repeats: int) -> str:
     for n in (10**4, 10**5):
         x = _ar1(n + 1, 0.9, 1)
         (src, tgt), _ = te_data(n + 1, seed=2)
-        for name in ("MI", "TE"):
+        cond = np.roll(src, 1) + _ar1(n + 1, 0.5, 3)  # another process, driven by src
+        for name in ("MI", "TE", "conditional TE"):
             if name == "MI":
                 impls = {"ours": partial(est.mutual_information, x[:-1], x[1:])}
                 if jidt is not None:
                     impls["JIDT"] = partial(jidt[0], x)
-            else:
+            elif name == "TE":
                 impls = {"ours": partial(est.transfer_entropy, src, tgt)}
                 if jidt is not None:
                     impls["JIDT"] = partial(jidt[1], src, tgt)
+            else:
+                impls = {"ours": partial(est.transfer_entropy, src, tgt, condition=cond)}
+                if jidt is not None:
+                    impls["JIDT"] = partial(jidt[2], src, tgt, cond)
             for f in impls.values():
                 f()  # warm-up (compilation, JVM JIT)
             best = dict.fromkeys(impls, math.inf)
