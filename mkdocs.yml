@@ -38,6 +38,7 @@ nav:
       - Results, statistics, figures: results.md
       - "The paper report: infomotiv report": report.md
       - "The paper's experiments: status": reproduction.md
+      - "The paper's hexapod experiments": reproduction-hexapod.md
       - "Beyond the paper: a decaying factor": decaying.md
       - "Intrinsic rewards for Gymnasium": gym.md
   - Benchmarks: benchmarks.md
