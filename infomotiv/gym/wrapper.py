@@ -35,6 +35,7 @@ from .. import combiners as combiners_mod
 from .. import estimators as estimators_mod
 from .._validation import check_choice, check_real
 from ..estimators.online import OnlineBinned
+from ..tasks.gymnasium_env import box_bounds
 
 __all__ = ["IntrinsicReward", "IRFS", "MODES"]
 
@@ -51,15 +52,13 @@ def _sensor_range(space: gymnasium.Space, idx: np.ndarray | None) -> list[tuple[
             f"IntrinsicReward needs a Box or Discrete observation space to bin, got {space}; "
             "give observation_indices as a function of the observation and range="
         )
-    lo, hi = space.low.ravel().astype(float), space.high.ravel().astype(float)
-    cols = np.arange(lo.size) if idx is None else idx
-    bad = [int(c) for c in cols if not (np.isfinite(lo[c]) and np.isfinite(hi[c]))]
+    r, bad = box_bounds(space, np.arange(space.low.size) if idx is None else idx)
     if bad:
         raise ValueError(
             f"observation index(es) {bad} have an unbounded range in {space}: give "
             "range=(lo, hi) (or one pair per sensor), or choose bounded observation_indices"
         )
-    return [(float(lo[c]), float(hi[c])) for c in cols]
+    return [(float(lo), float(hi)) for lo, hi in r]
 
 
 class IntrinsicReward(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):

@@ -29,7 +29,7 @@ import numpy as np
 from .._validation import check_choice, check_int, check_real
 from .base import Episode, Task
 
-__all__ = ["GymTask", "POLICIES"]
+__all__ = ["GymTask", "POLICIES", "box_bounds"]
 
 POLICIES = ("linear", "tanh-mlp")
 
@@ -40,6 +40,14 @@ def _gymnasium():
     except ImportError as exc:
         raise ImportError("gym: tasks need gymnasium: pip install 'infomotiv[gym]'") from exc
     return gymnasium
+
+
+def box_bounds(space: Any, idx: np.ndarray) -> tuple[np.ndarray, list[int]]:
+    """(lo, hi) rows of a Box space's entries ``idx`` (flattened), and those of
+    them whose bounds are not finite (the caller says what to do instead)."""
+    r = np.stack([space.low.ravel(), space.high.ravel()], axis=1).astype(np.float64)[idx]
+    bad = [int(i) for i, row in zip(idx, r, strict=True) if not np.isfinite(row).all()]
+    return r, bad
 
 
 class GymTask(Task):
@@ -158,8 +166,7 @@ class GymTask(Task):
             self._given_ranges = [list(map(float, p)) for p in r]
             return r
         self._given_ranges = None
-        r = np.stack([space.low.astype(np.float64), space.high.astype(np.float64)], axis=1)[idx]
-        bad = [int(i) for i, row in zip(idx, r, strict=True) if not np.isfinite(row).all()]
+        r, bad = box_bounds(space, idx)
         if bad:
             raise ValueError(
                 f"gym task {self.env_id!r}: observation entries {bad} are unbounded; give "
