@@ -220,15 +220,17 @@ def test_locomotion_a_shifted_cell_is_not_equivalent_and_a_noisy_one_undecided(t
 RESCUE_N = 150
 
 
-def _rescue(out: Path, h: float, jump0: int | None, jump1: int | None, seeds: int = 8) -> None:
+def _rescue(out: Path, h: float, jump0: int | None, jump1: int | None, seeds: int = 8,
+            physics: str | None = None, n: int = RESCUE_N) -> None:  # fmt: skip
     """R_ex 0, then 10 from batch ``jump`` + seed + 1 on (None: never): the trailing
     50-batch moving mean reaches 5 at batch jump + seed + 25 (25 of its 50 batches
     at 10; from batch 50 on, the first with a full window)."""
-    extra = {"task": "hexapod-rescue", "task_params": {"wall_height": h}}
+    tp = {"wall_height": h, **({"physics": physics} if physics else {})}
+    extra = {"task": "hexapod-rescue", "task_params": tp, "batches": n}
     out.mkdir(parents=True)
     for seed in range(seeds):
         for gamma, jump, irf in ((0.0, jump0, ["entropy", "pi"]), (0.01, jump1, "pi")):
-            y = np.zeros(RESCUE_N)
+            y = np.zeros(n)
             if jump is not None:
                 y[jump + seed :] = 10.0
             kw = {"r_in_by": {"entropy": 0.4, "pi": 0.2}} if gamma == 0 else {}
@@ -444,3 +446,68 @@ def test_report_of_a_tiny_real_sweep(tmp_path):
     assert cols["PI-1"] == ["not yet testable (cells missing)"] * 2
     assert cols["PI-2"][0] in ("supported", "partly supported", "not supported")
     assert "![learning curves](img/cartpole_B_wrapped_full.png)" in text
+
+
+def test_comparison_cuts_runs_alike_and_tests_each_folder(tmp_path):
+    from infomotiv.experiments import compare
+
+    runs = tmp_path / "runs"
+    # source physics: 8 seeds x 150 batches, gamma = 1 % reaches 5 40 batches earlier;
+    # fine physics: 5 seeds x 120 batches (seed 4 of gamma = 1 % only half-way), no effect
+    _rescue(runs / "src", 0.0, jump0=60, jump1=20)
+    _rescue(runs / "fine", 0.0, jump0=60, jump1=60, seeds=5, physics="fine", n=120)
+    (half,) = [p for p in (runs / "fine").glob("*gamma0.01-seed4-*.json")]
+    rec = load_records(runs / "fine")
+    assert sum(r.complete for r in rec) == 10
+    from .test_results import write_record
+
+    half.unlink()
+    half.with_suffix(".npz").unlink()
+    write_record(runs / "fine", "pi", 0.01, 4, np.zeros(120), complete=False,
+                 extra={"task": "hexapod-rescue", "batches": 120, "gamma": 0.01,
+                        "task_params": {"wall_height": 0.0, "physics": "fine"},
+                        "combiner_params": {"gamma": 0.01, "scale": 1.0}})  # fmt: skip
+    c = compare.comparison({"src": load_records(runs / "src"),
+                            "fine": load_records(runs / "fine")})  # fmt: skip
+    # the shortest complete run sets the length; seed 4 is not complete in "fine"
+    assert c.batches == 120 and c.seeds == (0, 1, 2, 3)
+    assert c.differing == {"src": {"task_params.physics": None},
+                           "fine": {"task_params.physics": "fine"}}  # fmt: skip
+    assert all(len(r.r_ex) == 120 and r.complete for v in c.records.values() for r in v)
+    assert {k: len(v) for k, v in c.records.items()} == {"src": 8, "fine": 8}
+    assert c.left_out == {"src": 8, "fine": 2}
+    assert compare.comparison(
+        {"src": load_records(runs / "src"), "fine": load_records(runs / "fine")}, max_seeds=2
+    ).seeds == (0, 1)
+    readings = R.read_readings(
+        '[[compare]]\ntitle = "Physics"\nfolders = ["src", "fine"]\nbatches = 100\n'
+        'written_at = 4\nreading = "Hand-written."\n')  # fmt: skip
+    text = R.report([runs / "src", runs / "fine"], out=tmp_path / "r.md", readings=readings,
+                    img=tmp_path / "img")  # fmt: skip
+    sec = text[text.index("## Physics") :]
+    assert "first 100 batches" in sec and "**4** (seeds 0-3)" in sec
+    assert "| `src` | physics the default | 8 | 8 |" in sec
+    assert "| `fine` | physics 'fine' | 8 | 2 |" in sec
+    assert "*(written at 4 seeds)* Hand-written." in sec
+    # R-0 on the cut runs: medians over seeds 0-3 are jump + 1.5 + 25
+    rows = [ln for ln in sec.splitlines() if ln.startswith("| R-0: ")]
+    assert len(rows) == 1 and rows[0].endswith("| no |")
+    assert rows[0].split(" | ")[1].startswith("supported")
+    assert rows[0].split(" | ")[2].startswith("not supported")
+    # (gamma = 1 % at "src": 20 + s + 25 < 50, so every seed first reaches it at batch 50,
+    # the first full window; 86.5 prints as 86)
+    assert "| 0 % | 4 | 4 | 86 | 500 |" in sec and "| 1 % | 4 | 4 | 50 | 250 |" in sec
+    assert "| 1 % | 4 | 4 | 86 | 250 | 1 | 1 | +0.00 |" in sec
+    # a cut longer than every run of a folder: said, not raised
+    readings = R.read_readings('[[compare]]\ntitle = "Long"\nfolders = ["src", "fine"]\n'
+                               "batches = 130\n")  # fmt: skip
+    text = R.report([runs / "src", runs / "fine"], out=tmp_path / "r.md", readings=readings,
+                    img=tmp_path / "img")  # fmt: skip
+    assert "Not yet comparable: no seed has a complete run of 130 batches" in text
+    for bad, msg in (('[[compare]]\ntitle = "x"\nfolders = ["a"]\n', "at least two"),
+                     ('[[compare]]\nfolders = ["a", "b"]\n', "title is required"),
+                     ('[[compare]]\ntitle = "x"\nfolders = ["a", "b"]\nbatches = 0\n', ">= 1"),
+                     ('[[compare]]\ntitle = "x"\nfolders = ["a", "b"]\nbatch = 3\n',
+                      "unknown key 'batch'")):  # fmt: skip
+        with pytest.raises(R.ReportError, match=msg):
+            R.read_readings(bad)

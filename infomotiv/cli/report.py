@@ -32,7 +32,8 @@ __all__ = ["report_command"]
     "--under",
     type=click.Path(exists=True, file_okay=False, path_type=Path),
     default=None,
-    help="Also report every folder the readings name that exists under this one.",
+    help="Also report every folder the readings name (folders and compare) that exists "
+    "under this one.",
 )
 @click.option("--img", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Folder of the Markdown report's PNGs; default img/ beside --out.")  # fmt: skip
@@ -70,7 +71,9 @@ def report_command(
         if read is None:
             raise click.BadParameter("needs --readings (the folder names)", param_hint="--under")
         named = {p.name for p in folders}
-        folders += [under / n for n in read.folders if (under / n).is_dir() and n not in named]
+        wanted = list(read.folders) + [n for c in read.compare for n in c.folders]
+        folders += [under / n for n in dict.fromkeys(wanted)
+                    if (under / n).is_dir() and n not in named]  # fmt: skip
     if not folders and read is None:
         raise click.UsageError("give at least one results folder")
     out = out if out is not None else Path("report.html" if as_html else "report.md")

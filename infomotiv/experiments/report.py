@@ -13,6 +13,14 @@ summary) comes from a readings file (:func:`load_readings`)::
     notes = "..."                       # a paragraph after the status table
     summary = "**In short.** ..."       # after the at-a-glance table
 
+    [[compare]]                         # one sweep in folders that differ in a setting
+    title = "Sensitivity to the physics: h = 0, source against fine physics"
+    folders = ["hexapod-rescue-h0", "hexapod-rescue-h0-fine"]
+    batches = 600                       # every run cut to its first 600 batches
+    seeds = 10                          # at most the 10 lowest seeds shared by all
+    written_at = 10                     # shared seeds the reading was written at
+    reading = "..."
+
     [folders.cartpole-B-wrapped]        # a folder, by its name
     title = "Cart-pole swing-up, controller B, wrapped angle input"
     command = "infomotiv sweep paper:cartpole-B --out results/cartpole-B-wrapped"
@@ -22,7 +30,9 @@ summary) comes from a readings file (:func:`load_readings`)::
 
 A folder the readings name but the report is not given (or that does not
 exist) is a "not run yet" row of the status table; ``status_only = true``
-gives a folder a status row and nothing else.
+gives a folder a status row and nothing else. A ``[[compare]]`` entry is a
+section after the folders' (:mod:`.compare`): the statements' verdicts and the
+cell tables of each folder, every run cut to the same batches and seeds.
 
 >>> from infomotiv.experiments import report
 >>> text = report.report(["results/B"], out="report.md")       # doctest: +SKIP
@@ -50,12 +60,13 @@ else:  # pragma: no cover - Python 3.10
 
 from .._io import write_text
 from . import alignment as _alignment
+from . import compare as _compare
 from . import statements as _statements
 from .results import Record, cell_table, table_notes, tables
 
-__all__ = ["Readings", "FolderReading", "ReportError", "load_readings", "read_readings",
-           "report", "write_report", "markdown_to_html", "paper_sweep", "statements_sections",
-           "cells_section"]  # fmt: skip
+__all__ = ["Readings", "FolderReading", "CompareReading", "ReportError", "load_readings",
+           "read_readings", "compare_section", "report", "write_report", "markdown_to_html",
+           "paper_sweep", "statements_sections", "cells_section"]  # fmt: skip
 
 
 class ReportError(ValueError):
@@ -78,6 +89,18 @@ class FolderReading:
 
 
 @dataclass(frozen=True)
+class CompareReading:
+    """A ``[[compare]]`` entry of a readings file (module docstring)."""
+
+    title: str
+    folders: tuple[str, ...]
+    batches: int | None = None
+    seeds: int | None = None
+    reading: str = ""
+    written_at: int | None = None
+
+
+@dataclass(frozen=True)
 class Readings:
     """A readings file: the page's hand-written parts (module docstring)."""
 
@@ -85,10 +108,35 @@ class Readings:
     notes: str = ""
     summary: str = ""
     folders: Mapping[str, FolderReading] = field(default_factory=dict)
+    compare: tuple[CompareReading, ...] = ()
 
 
 _FOLDER_KEYS = {"title": str, "command": str, "scale": str, "runs": int, "seeds": int,
                 "note": str, "reading": str, "written_at": int, "status_only": bool}  # fmt: skip
+_COMPARE_KEYS = {"title": str, "folders": list, "batches": int, "seeds": int, "reading": str,
+                 "written_at": int}  # fmt: skip
+
+
+def _compare_reading(entry: Any, where: str) -> CompareReading:
+    if not isinstance(entry, dict):
+        raise ReportError(f"{where} must be a table")
+    for key, value in entry.items():
+        want = _COMPARE_KEYS.get(key)
+        if want is None:
+            raise ReportError(f"{where}: unknown key {key!r}; known: {sorted(_COMPARE_KEYS)}")
+        if not isinstance(value, want) or (want is int and isinstance(value, bool)):
+            raise ReportError(f"{where}.{key} must be {want.__name__}, got {value!r}")
+    for key in ("title", "folders"):
+        if key not in entry:
+            raise ReportError(f"{where}: {key} is required")
+    names = entry["folders"]
+    if len(names) < 2 or not all(isinstance(n, str) for n in names) or len(set(names)) < len(names):
+        raise ReportError(f"{where}.folders must name at least two different folders, "
+                          f"got {names!r}")  # fmt: skip
+    for key in ("batches", "seeds"):
+        if key in entry and entry[key] < 1:
+            raise ReportError(f"{where}.{key} must be >= 1, got {entry[key]}")
+    return CompareReading(**{**entry, "folders": tuple(names)})
 
 
 def read_readings(text: str, source: str = "<string>") -> Readings:
@@ -97,10 +145,10 @@ def read_readings(text: str, source: str = "<string>") -> Readings:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ReportError(f"{source}: not valid TOML: {exc}") from None
-    unknown = sorted(set(doc) - {"head", "notes", "summary", "folders"})
+    unknown = sorted(set(doc) - {"head", "notes", "summary", "folders", "compare"})
     if unknown:
         raise ReportError(f"{source}: unknown key(s) {unknown}; known: "
-                          "['folders', 'head', 'notes', 'summary']")  # fmt: skip
+                          "['compare', 'folders', 'head', 'notes', 'summary']")  # fmt: skip
     for key in ("head", "notes", "summary"):
         if key in doc and not isinstance(doc[key], str):
             raise ReportError(f"{source}: {key} must be a string, got {doc[key]!r}")
@@ -117,8 +165,13 @@ def read_readings(text: str, source: str = "<string>") -> Readings:
                 raise ReportError(f"{source}: folders.{name}.{key} must be "
                                   f"{want.__name__}, got {value!r}")  # fmt: skip
         folders[name] = FolderReading(**entry)
+    entries = doc.get("compare", [])
+    if not isinstance(entries, list):
+        raise ReportError(f"{source}: compare must be an array of tables ([[compare]])")
+    compare = tuple(_compare_reading(e, f"{source}: compare[{i}]") for i, e in enumerate(entries))
     return Readings(head=doc.get("head"), notes=doc.get("notes", ""),
-                    summary=doc.get("summary", ""), folders=folders)  # fmt: skip
+                    summary=doc.get("summary", ""), folders=folders,
+                    compare=compare)  # fmt: skip
 
 
 def load_readings(path: str | Path) -> Readings:
@@ -402,6 +455,80 @@ def _section(f: _Folder, out_dir: Path, img: Path, smooth: int,
     return _glance(f, cells_df, aligned), section
 
 
+def _setting(values: Mapping[str, Any]) -> str:
+    return ", ".join(f"{k.rpartition('.')[2]} {'the default' if v is None else repr(v)}"
+                     for k, v in values.items()) or "-"  # fmt: skip
+
+
+def compare_section(
+    reading: CompareReading, loaded: Mapping[str, list[Record]], *,
+    sets: Sequence[_statements.StatementSet] | None = None, smooth: int = 50,
+) -> str:  # fmt: skip
+    """The Markdown section of one ``[[compare]]`` entry: ``loaded`` maps the
+    folder names given to the report to their records (:mod:`.compare`)."""
+    from .results import _cells_frame, _thresholds, sweep_axes
+
+    sets = list(sets) if sets is not None else _statements.statement_sets()
+    head = f"## {reading.title}\n\n"
+    missing = [n for n in reading.folders if not any(r.complete for r in loaded.get(n, []))]
+    if missing:
+        return head + f"Not yet comparable: no complete run in {missing}.\n"
+    try:
+        c = _compare.comparison({n: loaded[n] for n in reading.folders}, reading.batches,
+                                reading.seeds)  # fmt: skip
+    except _compare.ComparisonError as exc:
+        return head + f"Not yet comparable: {exc}.\n"
+    seeds = f"{c.seeds[0]}-{c.seeds[-1]}" if len(c.seeds) > 1 else f"{c.seeds[0]}"
+    lines = [f"Every run cut to its first {c.batches} batches; the seeds whose runs reach "
+             f"that in every shared cell of every folder: **{len(c.seeds)}** (seeds {seeds}). "
+             "The folders, and the setting in which they differ:", "",
+             "| folder | setting | runs compared | runs left out |",
+             "|---|---|---:|---:|"]  # fmt: skip
+    for n in reading.folders:
+        lines.append(f"| `{n}` | {_setting(c.differing[n])} | {len(c.records[n])} "
+                     f"| {c.left_out[n]} |")  # fmt: skip
+    if reading.reading:
+        at = reading.written_at
+        stale = ("" if at is None else f" *(written at {at} seeds)*" if at == len(c.seeds)
+                 else f" *(written at {at} seeds; the tables below now hold {len(c.seeds)}: "
+                 "check it against them)*")  # fmt: skip
+        lines += ["", f"**Reading.**{stale} {reading.reading.strip()}"]
+    verdicts: dict[str, dict[str, list]] = {}
+    texts: dict[str, str] = {}
+    per_folder = []
+    for n in reading.folders:
+        recs = c.records[n]
+        axes = [a for a in sweep_axes(n, recs) if a not in c.differing[n]]
+        ts = _thresholds(recs, None)
+        cells_df = _cells_frame(recs, axes, 0.1, ts, smooth, 2000, 0)
+        body = [f"### `{n}` ({_setting(c.differing[n])})", ""]
+        for sset in sets:
+            a = _statements.analyse(sset, recs, cells_df=cells_df, smooth=smooth)
+            if a is None:
+                continue
+            for v in a.verdicts:
+                verdicts.setdefault(v["id"], {})[n] = [col[1] for col in v["columns"]]
+                texts[v["id"]] = v["text"]
+            for title, table in a.tables:
+                body += [f"**{title}**", "", table, ""]
+        body += [cell_table(cells_df, markdown=True), "",
+                 table_notes(cells_df).replace("\n", " ")]  # fmt: skip
+        per_folder.append("\n".join(body))
+    if verdicts:
+        cols = " | ".join(f"`{n}`" for n in reading.folders)
+        lines += ["", "The paper's statements on each folder's cut runs (two verdicts each: "
+                  "the typical run, then the second test of the statement's kind), and "
+                  "whether they agree:", "",
+                  f"| the paper's statement | {cols} | the same? |",
+                  "|---|" + "---|" * len(reading.folders) + "---|"]  # fmt: skip
+        for sid, per in verdicts.items():
+            got = [per.get(n) for n in reading.folders]
+            cells_ = " | ".join(" / ".join(v) if v else "-" for v in got)
+            same = "yes" if all(v == got[0] for v in got) and got[0] else "no"
+            lines.append(f"| {texts[sid]} | {cells_} | {same} |")
+    return head + "\n".join(lines) + "\n\n" + "\n\n".join(per_folder) + "\n"
+
+
 DEFAULT_HEAD = """\
 # Results report
 
@@ -469,6 +596,7 @@ def report(
     order = list(readings.folders) + [n for n in names if n not in readings.folders]
     by_name = dict(zip(names, given, strict=True))
     rows, glance, sections = [], [], []
+    loaded: dict[str, list[Record]] = {}
     for name in order:
         reading = readings.folders.get(name, FolderReading())
         path = by_name.get(name)
@@ -477,6 +605,7 @@ def report(
             from .results import load_records
 
             records = load_records(path)
+            loaded[name] = records
         done = [r for r in records if r.complete]
         sweep = paper_sweep(done) if done else _named_sweep(reading.command)
         title, command = _title_and_command(path or Path(name), reading, done, sweep)
@@ -504,6 +633,13 @@ def report(
         page += "\n" + GLANCE_HEAD + "\n".join(glance) + "\n"
         if readings.summary:
             page += "\n" + readings.summary.strip() + "\n"
+    for comp in readings.compare:
+        for n in comp.folders:
+            if n not in loaded and n in by_name:
+                from .results import load_records
+
+                loaded[n] = load_records(by_name[n])
+        sections.append(compare_section(comp, loaded, sets=sets))
     if sections:
         page += "\n" + "\n\n".join(sections)
     return page
