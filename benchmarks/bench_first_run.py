@@ -8,7 +8,12 @@ same is measured for the package at git revision REV, alternately with this
 checkout's, so the load of a shared machine hits both alike. Numba's compile
 events give the kernels that took longest (``--detail``).
 
-Run:  python benchmarks/bench_first_run.py [--baseline a5df18c] [--rounds 2] [--detail]
+With ``--pip`` the package is instead installed by ``pip install .`` into a
+new venv (its dependencies taken from this interpreter's site-packages through
+a ``.pth`` file, so nothing is downloaded), with an empty numba cache folder
+(``INFOMOTIV_CACHE_DIR``); only the child's CPU is counted, not pip's.
+
+Run:  python benchmarks/bench_first_run.py [--baseline a5df18c] [--rounds 2] [--detail] [--pip]
 """
 
 from __future__ import annotations
@@ -17,9 +22,11 @@ import argparse
 import os
 import resource
 import shutil
+import site
 import statistics
 import subprocess
 import sys
+import sysconfig
 import tempfile
 from pathlib import Path
 
@@ -64,15 +71,45 @@ def fresh_copy(rev: str | None, into: Path) -> None:
         subprocess.run(["tar", "-x", "-C", str(into)], input=tar, check=True)
 
 
-def first_run(rev: str | None, detail: bool) -> float:
+def pip_install(rev: str | None, into: Path) -> tuple[str, str]:
+    """A new venv in ``into`` with the package ``pip install``-ed (not editable) from
+    this checkout or ``rev``; returns (its python, the installed package's folder)."""
+    src = into / "src"
+    if rev is None:
+        shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(
+            "__pycache__", ".venv", ".git", "site", "benchmarks", "docs", "tests"))  # fmt: skip
+    else:
+        src.mkdir()
+        tar = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True,
+                             capture_output=True).stdout  # fmt: skip
+        subprocess.run(["tar", "-x", "-C", str(src)], input=tar, check=True)
+    venv = into / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    py = str(venv / "bin" / "python")
+    purelib = subprocess.run([py, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
+                             check=True, capture_output=True, text=True).stdout.strip()  # fmt: skip
+    deps = [p for p in site.getsitepackages() if p != sysconfig.get_path("stdlib")]
+    (Path(purelib) / "_deps.pth").write_text("\n".join(deps) + "\n")
+    subprocess.run([py, "-m", "pip", "install", "-q", "--no-deps",
+                    str(src)], check=True, capture_output=True)  # fmt: skip
+    return py, str(Path(purelib) / "infomotiv")
+
+
+def first_run(rev: str | None, detail: bool, pip: bool = False) -> float:
     """CPU seconds of the child process making the first run on a fresh copy."""
     with tempfile.TemporaryDirectory(prefix="first_run_") as d:
-        fresh_copy(rev, Path(d))
-        env = {**os.environ, "PYTHONPATH": d}
+        env = dict(os.environ)
         env.pop("NUMBA_CACHE_DIR", None)
+        if pip:
+            py, pkg = pip_install(rev, Path(d))
+            env["INFOMOTIV_CACHE_DIR"] = str(Path(d) / "numba-cache")
+        else:
+            fresh_copy(rev, Path(d))
+            py, pkg = sys.executable, d
+            env["PYTHONPATH"] = d
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         out = subprocess.run(
-            [sys.executable, "-c", f"DETAIL = {detail}\n" + CHILD, d],
+            [py, "-c", f"DETAIL = {detail}\n" + CHILD, pkg],
             env=env, cwd=d, check=True, capture_output=True, text=True,
         )  # fmt: skip
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -86,18 +123,20 @@ def main() -> None:
     ap.add_argument("--baseline", help="git revision to compare with (e.g. a5df18c)")
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--detail", action="store_true", help="the longest compilations")
+    ap.add_argument("--pip", action="store_true", help="pip install . into a new venv")
     args = ap.parse_args()
     times: dict[str, list[float]] = {"this checkout": [], f"at {args.baseline}": []}
     for _ in range(args.rounds):
         print("this checkout:", flush=True)
-        times["this checkout"].append(first_run(None, args.detail))
+        times["this checkout"].append(first_run(None, args.detail, args.pip))
         print(f"  {times['this checkout'][-1]:.1f} CPU s", flush=True)
         if args.baseline:
             print(f"at {args.baseline}:", flush=True)
-            times[f"at {args.baseline}"].append(first_run(args.baseline, args.detail))
+            times[f"at {args.baseline}"].append(first_run(args.baseline, args.detail, args.pip))
             print(f"  {times[f'at {args.baseline}'][-1]:.1f} CPU s", flush=True)
     mine = statistics.median(times["this checkout"])
-    print(f"first 1-batch run, fresh copy: {mine:.1f} CPU s (median of {args.rounds}; "
+    how = "pip install . in a new venv" if args.pip else "fresh copy"
+    print(f"first 1-batch run, {how}: {mine:.1f} CPU s (median of {args.rounds}; "
           "target < 10)")  # fmt: skip
     if args.baseline:
         base = statistics.median(times[f"at {args.baseline}"])

@@ -162,3 +162,25 @@ def test_one_irf_gamma0_records_of_an_earlier_sweep_are_kept(tmp_path):
         r.config for r in old if r.config["irf"] == "pi" and r.config["gamma"] == 0.0
         and r.config["seed"] == 1
     )  # fmt: skip
+
+
+def test_sweep_submits_runs_seed_major_and_returns_them_in_grid_order(tmp_path):
+    # a sweep interrupted half-way then holds whole seeds (the reproduction pages count them)
+    cfgs = experiments.grid(irf="pi", gamma=[0.0, 0.025], seed=range(3), **SMALL)
+    seen = []
+
+    class Recording(engines.SerialEngine):
+        def map_unordered(self, fn, items):
+            for i, item in enumerate(items):
+                seen.append((item["seed"], item["gamma"]))
+                yield i, fn(item)
+
+    res = experiments.sweep(tmp_path, configs=cfgs, engine=Recording(), progress=False)
+    assert seen == [(0, 0.0), (0, 0.025), (1, 0.0), (1, 0.025), (2, 0.0), (2, 0.025)]
+    assert [(r.config["gamma"], r.config["seed"]) for r in res] == [
+        (c["gamma"], c["seed"]) for c in cfgs
+    ]
+    from infomotiv.experiments.sweep import seed_major
+
+    order = seed_major([{"seed": 2}, {"seed": None}, {"seed": 1}, {"seed": 2}, {}])
+    assert order == [2, 0, 3, 1, 4]

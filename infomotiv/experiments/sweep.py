@@ -250,6 +250,9 @@ def sweep(
         settings that differ between the runs, which are axes anyway).
     **axes : :func:`run` arguments; lists, tuples and ranges are sweep axes.
 
+    Runs are submitted seed-major (:func:`seed_major`), so a sweep stopped
+    half-way leaves whole seeds.
+
     Returns
     -------
     list of RunResult, in the order of the (shared) configurations.
@@ -305,8 +308,10 @@ def sweep(
                    unit="run")  # fmt: skip
     try:
         # first pass: skip the runs another sweep is computing; then wait for those
-        first = [{**c, "wait": False} for c in items]
-        for i, res in eng.map_unordered(_run_one, first):
+        order = seed_major(items)
+        first = [{**items[i], "wait": False} for i in order]
+        for j, res in eng.map_unordered(_run_one, first):
+            i = order[j]
             if take(i, res) and bar is not None and i not in preloaded:
                 bar.update(1)
         later = [i for i, r in enumerate(results) if r is None and i not in failures]
@@ -333,6 +338,19 @@ def sweep(
     if failures:
         raise SweepError([failures[i] for i in sorted(failures)], len(items), out)
     return [r for r in results if r is not None]
+
+
+def seed_major(items: Sequence[Mapping[str, Any]]) -> list[int]:
+    """The order in which a sweep submits ``items``: by seed, stably (every cell
+    of a seed before the next seed), so a folder that is still growing holds
+    whole seeds; items without an int seed go last."""
+
+    def key(i: int) -> tuple[int, int]:
+        seed = items[i].get("seed")
+        ok = isinstance(seed, int) and not isinstance(seed, bool)
+        return (0, seed) if ok else (1, 0)
+
+    return sorted(range(len(items)), key=key)
 
 
 def _canonical(items: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
