@@ -82,10 +82,13 @@ def test_thresholds_figure_marks_the_significant_cells(folder):
     assert out.read_text().lstrip().startswith("<?xml")
     axes = np.array(fig.axes).reshape(2, 2)
     assert axes[0, 0].get_title() == "IRF = PI: R_ex reaches 1000"
-    # gamma > 0 (final ~2000) against gamma = 0 (~0), 6 vs 6 seeds: p_holm < 0.05
+    # gamma > 0 reaches 1000 in every run, gamma = 0 in none, 6 vs 6 seeds: the log-rank
+    # p_Holm of the batches to 1000 is < 0.05 (0.002: 6 events against 6 censored runs)
     assert sum(t.get_text() == "*" for t in axes[0, 0].texts) == 2
     assert "6/6" in [t.get_text() for t in axes[0, 0].texts]
     assert "0/6" in [t.get_text() for t in axes[1, 0].texts]  # 9999 is never reached
+    # no run reaches 9999: no difference in batches to it, whatever the final R_ex says
+    assert not any(t.get_text() == "*" for t in axes[1, 0].texts)
     assert "bootstrap" in " ".join(texts(fig))
 
 

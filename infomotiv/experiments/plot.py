@@ -232,8 +232,9 @@ def plot_sweep(
         first batch whose trailing ``smooth``-batch moving mean of R_ex reaches
         the threshold, per value of ``by``, bars the 95 % percentile bootstrap
         interval of that median, one series per value of the other grid axes,
-        e.g. wall height; "*" marks p_holm < 0.05 of
-        :func:`~.results.cells`).
+        e.g. wall height; "*" marks a cell whose batches to that threshold
+        differ from gamma = 0's, log-rank p_Holm < 0.05, ``p_logrank_holm``
+        of :func:`~.results.cells`).
     by : grid axis (or axes) whose values are the curves / the x positions,
         default "gamma"; a name that is not a grid axis is a ValueError.
     metrics : panels of "curves": "r_ex", "r_in", "reward", "beta".
@@ -435,7 +436,7 @@ def _plot_thresholds(records, cells_df, axes, by_axes, smooth, title) -> Any:
                                         "color": colours[skey], "lw": 0.8})  # fmt: skip
                     else:
                         ax.plot(pos, top, marker="^", mfc="white", color=colours[skey], label=lab)
-                    p = r["p_holm"]
+                    p = (r.get("p_logrank_holm") or {}).get(t)
                     if p is not None and math.isfinite(p) and p < 0.05:
                         y = med if math.isfinite(med) else top
                         ax.annotate("*", (pos, y), xytext=(4, 2), textcoords="offset points",
@@ -461,7 +462,8 @@ def _plot_thresholds(records, cells_df, axes, by_axes, smooth, title) -> Any:
              f"first batch whose trailing {smooth}-batch moving mean of R_ex reaches the "
              "threshold, median over runs (open triangle: not reached by more than half; "
              "k/n: runs that reach it); bars: 95 % bootstrap interval of the median "
-             "(arrow: unbounded); *: p_holm < 0.05 (final R_ex vs gamma = 0, Mann-Whitney U, "
-             "Holm)", ha="center", fontsize=7, wrap=True)  # fmt: skip
+             "(arrow: unbounded); *: batches to the threshold differ from gamma = 0, "
+             "log-rank p_Holm < 0.05 (runs not reaching it censored)", ha="center", fontsize=7,
+             wrap=True)  # fmt: skip
     fig.tight_layout(rect=(0, 0.05, 1, 0.95))
     return fig
