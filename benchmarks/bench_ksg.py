@@ -180,6 +180,63 @@ def target(rows: list[dict]) -> str:
     return "1-D KSG MI at N = 1e5 with scikit-learn: not run"
 
 
+def target_rounds(rounds: int) -> str:
+    """The issue-24 ratio measured on its own: 1-D x 1-D, N = 10^5, k = 4, in
+    ``rounds`` interleaved rounds of scikit-learn (single-threaded), ours on
+    one thread and ours on all of numba's threads; the median over rounds of
+    each round's ratio, wall and CPU time (CPU time only means something for
+    the single-threaded runs; the machine's other jobs inflate wall time)."""
+    import numba
+    from sklearn.feature_selection import mutual_info_regression
+
+    x, y = data(10**5, 1)
+    threads = numba.config.NUMBA_NUM_THREADS
+    impls = {
+        "scikit-learn": lambda: float(
+            mutual_info_regression(x, y[:, 0], n_neighbors=K, random_state=0)[0]
+        ),
+        "ours, 1 thread": lambda: estimators.get(
+            "ksg", k=K, base="e", standardise=False
+        ).mutual_information(x, y),
+        f"ours, {threads} threads": lambda: estimators.get(
+            "ksg", k=K, base="e", standardise=False, n_jobs=-1
+        ).mutual_information(x, y),
+    }
+    for f in impls.values():  # warm-up: compilation
+        f()
+    wall = {name: [] for name in impls}
+    cpu = {name: [] for name in impls}
+    value = {}
+    for _ in range(rounds):
+        for name, f in impls.items():
+            t, c = time.perf_counter(), time.process_time()
+            value[name] = f()
+            wall[name].append(time.perf_counter() - t)
+            cpu[name].append(time.process_time() - c)
+    ref = "scikit-learn"
+    lines = [
+        f"1-D KSG MI at N = 1e5, k = 4: {rounds} interleaved rounds, medians "
+        f"(numba threads: {threads}; scikit-learn single-threaded)",
+        "| implementation | wall | CPU | estimate | scikit-learn / it, wall | ... CPU |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name in impls:
+        rw = np.median(np.array(wall[ref]) / np.array(wall[name]))
+        rc = np.median(np.array(cpu[ref]) / np.array(cpu[name]))
+        lines.append(
+            f"| {name} | {np.median(wall[name]) * 1e3:.1f} ms | "
+            f"{np.median(cpu[name]) * 1e3:.1f} ms | {value[name]:.6f} | {rw:.1f}x | "
+            + ("(threads)" if "threads" in name else f"{rc:.1f}x")
+            + " |"
+        )
+    one = np.median(np.array(wall[ref]) / np.array(wall["ours, 1 thread"]))
+    verdict = "met" if one >= 12 else "NOT met"
+    lines.append(
+        f"\nissue 24: scikit-learn / ours (1 thread, wall) = {one:.1f}x (target >= 12x: {verdict})"
+    )
+    return "\n".join(lines)
+
+
 def ar1(n: int, a: float, seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
     e = rng.normal(size=n)
@@ -228,7 +285,16 @@ def main() -> None:
     ap.add_argument("--out", help="also write the markdown table here (atomically)")
     ap.add_argument("--quick", action="store_true", help="N <= 10^4 only")
     ap.add_argument("--theiler", action="store_true", help="also time Theiler windows")
+    ap.add_argument(
+        "--target",
+        type=int,
+        metavar="ROUNDS",
+        help="only the issue-24 ratio (N = 1e5, 1-D) in ROUNDS interleaved rounds",
+    )
     args = ap.parse_args()
+    if args.target:
+        print(target_rounds(args.target))
+        return
     cases = [(1, 10**3), (1, 10**4), (1, 10**5), (2, 10**4), (2, 10**5)]
     if args.quick:
         cases = [c for c in cases if c[1] <= 10**4]

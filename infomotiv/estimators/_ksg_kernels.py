@@ -28,6 +28,17 @@ is below a bound built from coordinates of actual points beyond the rings,
 so it finds exactly the tree's neighbours (the same tie rule). Clustered or
 heavy-tailed data whose grid cannot be made fine enough fall back to the tree.
 
+KSG algorithm 1 on one x and one y column without a Theiler window (the
+common 1-D x 1-D mutual information) needs only the k-th distance, so it has
+its own plane grid (:func:`build_plane`, :func:`_plane_range`): the points in
+x-major cell order as two contiguous coordinate arrays, the 3 x 3 block of
+cells around a query scanned first (three runs of consecutive cells, the k
+smallest distances kept without data-dependent branches), then the smallest
+rectangle of cells outside which no point can be nearer than the k-th
+distance. The k-th distance is the k-th smallest of the distances to all
+other points whatever the order of ties, so it equals the tree's and the
+brute-force value.
+
 One-dimensional marginals are counted on sorted values (an LSD radix sort)
 with a search outward from a bucket table's guess of each bound: O(1) steps
 per point for smooth data. Every bound is decided by the exact predicate
@@ -978,6 +989,304 @@ def joint_knn_serial(Z, k, dx, w, trial):
             return eps, epsx, epsy, dups
     _joint_range(build_tree(Z), k, dx, 0, n, eps, epsx, epsy, dups, Z, w, trial)
     return eps, epsx, epsy, dups
+
+
+# -- the plane: KSG algorithm 1 on one x and one y column ------------------------
+#: the mean occupancy of a random point's cell that the plane grid is sized for
+PLANE_OCCUPANCY = 3.0
+#: at most this many cells per point (empty ones included)
+PLANE_CELLS = 8
+
+
+@njit(cache=True)
+def build_plane(Z, occupancy=PLANE_OCCUPANCY, cells_per_point=PLANE_CELLS):
+    """Uniform grid of the rows of a two-column Z for :func:`_plane_range`.
+
+    The cells are sized by :func:`_grid_shape` (a random point's cell holds
+    about ``occupancy`` points). Returns ``(px, py, pc, gid, start, g, R, L,
+    occ)``: the coordinates in cell order (cells x-major, so the cells
+    (a, b..b') of one column a are consecutive) as two contiguous arrays, each
+    point's cell coordinates ``pc`` (n, 2), its original row, the cells'
+    ranges [start[c], start[c + 1]), the cells per axis, per axis and cell
+    index c the smallest coordinate of a point in cells >= c (``R[axis, c]``)
+    and the largest in cells < c (``L[axis, c]``), and the mean occupancy a
+    point sees (sum of squared cell counts over n). The cell index
+    min(floor((v - lo) * inv), g - 1) is monotone in v, so these bounds are
+    exact (see :func:`build_grid`).
+    """
+    n = Z.shape[0]
+    G3, lo, inv = _grid_shape(Z, occupancy, cells_per_point * n + 64)
+    g = np.empty(2, np.int64)
+    g[0] = G3[1]
+    g[1] = G3[2]
+    gy = g[1]
+    cell = np.empty((n, 2), np.int64)
+    flat = np.empty(n, np.int64)
+    for i in range(n):
+        for a in range(2):
+            c = int((Z[i, a] - lo[a]) * inv[a])
+            if c > g[a] - 1:
+                c = g[a] - 1
+            cell[i, a] = c
+        flat[i] = cell[i, 0] * gy + cell[i, 1]
+    ncell = g[0] * gy
+    start = np.zeros(ncell + 1, np.int64)
+    for i in range(n):
+        start[flat[i] + 1] += 1
+    occ = 0.0
+    for c in range(ncell):
+        occ += float(start[c + 1]) * float(start[c + 1])
+        start[c + 1] += start[c]
+    fill = start[:ncell].copy()
+    gid = np.empty(n, np.int64)
+    for i in range(n):
+        f = flat[i]
+        gid[fill[f]] = i
+        fill[f] += 1
+    px = np.empty(n)
+    py = np.empty(n)
+    pc = np.empty((n, 2), np.int64)
+    for p in range(n):
+        i = gid[p]
+        px[p] = Z[i, 0]
+        py[p] = Z[i, 1]
+        pc[p, 0] = cell[i, 0]
+        pc[p, 1] = cell[i, 1]
+    gm = max(g[0], g[1])
+    R = np.full((2, gm + 1), np.inf)
+    L = np.full((2, gm + 1), -np.inf)
+    for a in range(2):
+        cmin = np.full(g[a], np.inf)
+        cmax = np.full(g[a], -np.inf)
+        for i in range(n):
+            c = cell[i, a]
+            v = Z[i, a]
+            if v < cmin[c]:
+                cmin[c] = v
+            if v > cmax[c]:
+                cmax[c] = v
+        for c in range(g[a] - 1, -1, -1):
+            R[a, c] = min(cmin[c], R[a, c + 1])
+        for c in range(g[a]):
+            L[a, c + 1] = max(L[a, c], cmax[c])
+    return px, py, pc, gid, start, g, R, L, occ / n
+
+
+@njit(cache=True, inline="always")
+def _plane_scan(px, py, lo, hi, q, x0, y0, hd, km):
+    """Offer the grid points lo..hi-1 (q itself left out) to hd, the k smallest
+    distances so far in increasing order: hd[j] <- min(hd[j], max(hd[j-1], d))
+    from the top, without branches on the data. Only values are kept (a
+    distance equal to one in hd changes none of them)."""
+    for p in range(lo, hi):
+        d = max(abs(px[p] - x0), abs(py[p] - y0))
+        d = d if p != q else np.inf
+        for j in range(km, 0, -1):
+            hd[j] = min(hd[j], max(hd[j - 1], d))
+        hd[0] = min(hd[0], d)
+
+
+@njit(cache=True, inline="always")
+def _plane_scan4(px, py, lo, hi, q, x0, y0, h):
+    """:func:`_plane_scan` for the 4 smallest distances, kept in a tuple
+    (registers) instead of an array."""
+    h0, h1, h2, h3 = h
+    for p in range(lo, hi):
+        d = max(abs(px[p] - x0), abs(py[p] - y0))
+        d = d if p != q else np.inf
+        h3 = min(h3, max(h2, d))
+        h2 = min(h2, max(h1, d))
+        h1 = min(h1, max(h0, d))
+        h0 = min(h0, d)
+    return h0, h1, h2, h3
+
+
+@njit(cache=True, inline="always")
+def _plane_gap(R, L, axis, c, cq, v):
+    """A lower bound on |u - v| along an axis for points u in cells of index c
+    (v's own cell cq): the nearest coordinate of an actual point there."""
+    if c > cq:
+        return R[axis, c] - v
+    if c < cq:
+        return v - L[axis, c + 1]
+    return 0.0
+
+
+@njit(cache=True, inline="always")
+def _plane_bound(R, L, gx, gy, a0, b0, x0, y0, r):
+    """A lower bound on the distance from (x0, y0) in cell (a0, b0) to any
+    point in a cell beyond ring r of that cell (inf if there is none)."""
+    bound = np.inf
+    if a0 + r + 1 < gx:
+        bound = min(bound, R[0, a0 + r + 1] - x0)
+    if a0 - r - 1 >= 0:
+        bound = min(bound, x0 - L[0, a0 - r])
+    if b0 + r + 1 < gy:
+        bound = min(bound, R[1, b0 + r + 1] - y0)
+    if b0 - r - 1 >= 0:
+        bound = min(bound, y0 - L[1, b0 - r])
+    return bound
+
+
+@njit(cache=True)
+def _plane_rect(px, py, cstart, gx, gy, R, L, q, a0, b0, x0, y0, hd, km):
+    """After the 3 x 3 block, with a finite k-th distance d = hd[km]: scan the
+    rest of the smallest rectangle of cells outside which every point is at
+    least d away (gaps from R, L, which grow away from q's cell). Every point
+    nearer than d is then seen, so hd[km] is the k-th smallest distance."""
+    d = hd[km]
+    alo = max(a0 - 1, 0)
+    while alo > 0 and x0 - L[0, alo] < d:
+        alo -= 1
+    ahi = min(a0 + 1, gx - 1)
+    while ahi < gx - 1 and R[0, ahi + 1] - x0 < d:
+        ahi += 1
+    blo = max(b0 - 1, 0)
+    while blo > 0 and y0 - L[1, blo] < d:
+        blo -= 1
+    bhi = min(b0 + 1, gy - 1)
+    while bhi < gy - 1 and R[1, bhi + 1] - y0 < d:
+        bhi += 1
+    for a in range(alo, ahi + 1):
+        base = a * gy
+        if a0 - 1 <= a <= a0 + 1:
+            if blo < b0 - 1:
+                _plane_scan(px, py, cstart[base + blo], cstart[base + b0 - 1], q, x0, y0, hd, km)
+            if bhi > b0 + 1:
+                _plane_scan(
+                    px, py, cstart[base + b0 + 2], cstart[base + bhi + 1], q, x0, y0, hd, km
+                )
+        elif _plane_gap(R, L, 0, a, a0, x0) < hd[km]:
+            _plane_scan(px, py, cstart[base + blo], cstart[base + bhi + 1], q, x0, y0, hd, km)
+
+
+@njit(cache=True)
+def _plane_rings(px, py, cstart, gx, gy, R, L, q, a0, b0, x0, y0, hd, km):
+    """After the 3 x 3 block: rings r = 2, 3, ... of cells outward, skipping
+    cells whose gap is at least the k-th distance, until the k-th distance is
+    at most the bound on every point beyond the ring."""
+    r = 1
+    while hd[km] > _plane_bound(R, L, gx, gy, a0, b0, x0, y0, r):
+        r += 1
+        for a in range(max(a0 - r, 0), min(a0 + r, gx - 1) + 1):
+            if _plane_gap(R, L, 0, a, a0, x0) >= hd[km]:
+                continue
+            base = a * gy
+            if a == a0 - r or a == a0 + r:
+                blo = max(b0 - r, 0)
+                bhi = min(b0 + r, gy - 1)
+                while blo < b0 and _plane_gap(R, L, 1, blo, b0, y0) >= hd[km]:
+                    blo += 1
+                while bhi > b0 and _plane_gap(R, L, 1, bhi, b0, y0) >= hd[km]:
+                    bhi -= 1
+                _plane_scan(px, py, cstart[base + blo], cstart[base + bhi + 1], q, x0, y0, hd, km)
+            else:
+                b = b0 - r
+                if b >= 0 and _plane_gap(R, L, 1, b, b0, y0) < hd[km]:
+                    _plane_scan(px, py, cstart[base + b], cstart[base + b + 1], q, x0, y0, hd, km)
+                b = b0 + r
+                if b < gy and _plane_gap(R, L, 1, b, b0, y0) < hd[km]:
+                    _plane_scan(px, py, cstart[base + b], cstart[base + b + 1], q, x0, y0, hd, km)
+
+
+@njit(cache=True)
+def _plane_range(plane, k, start, stop, eps, dups):
+    """eps (the max-norm distance to the k-th neighbour) and, where it is 0,
+    the number of exact copies, for grid points start..stop-1 of the plane.
+
+    The 3 x 3 cells around q's cell are scanned first (three runs of
+    consecutive cells), then rings r = 2, 3, ... of cells outward, skipping
+    cells whose gap is at least the k-th distance. After ring r every unseen
+    point lies in a cell beyond it along an axis, so it is at least as far
+    from q as the nearest coordinate there (R, L: exact bounds); the search
+    stops once the k-th distance is at most that bound. Only the k-th
+    distance is wanted (KSG algorithm 1), so ties need no order: the value is
+    the k-th smallest of the distances to all other points, as brute force
+    finds it.
+    """
+    px, py, pc, gid, cstart, g, R, L, occ = plane
+    gx = g[0]
+    gy = g[1]
+    km = k - 1
+    hd = np.empty(k)
+    for q in range(start, stop):
+        x0 = px[q]
+        y0 = py[q]
+        a0 = pc[q, 0]
+        b0 = pc[q, 1]
+        # the 3 x 3 block, nearest cells first: q's cell and its column, then
+        # the two columns beside it (each three consecutive cells)
+        f = a0 * gy + b0
+        blo = f - b0 + max(b0 - 1, 0)
+        bhi = f - b0 + min(b0 + 1, gy - 1) + 1
+        if k <= 4:
+            # the 4 smallest in registers; the k-th of them is the k-th
+            h = (np.inf, np.inf, np.inf, np.inf)
+            h = _plane_scan4(px, py, cstart[blo], cstart[bhi], q, x0, y0, h)
+            if a0 > 0:
+                h = _plane_scan4(px, py, cstart[blo - gy], cstart[bhi - gy], q, x0, y0, h)
+            if a0 < gx - 1:
+                h = _plane_scan4(px, py, cstart[blo + gy], cstart[bhi + gy], q, x0, y0, h)
+            hd[0] = h[0]
+            if k > 1:
+                hd[1] = h[1]
+            if k > 2:
+                hd[2] = h[2]
+            if k > 3:
+                hd[3] = h[3]
+        else:
+            for m in range(k):
+                hd[m] = np.inf
+            _plane_scan(px, py, cstart[blo], cstart[bhi], q, x0, y0, hd, km)
+            if a0 > 0:
+                _plane_scan(px, py, cstart[blo - gy], cstart[bhi - gy], q, x0, y0, hd, km)
+            if a0 < gx - 1:
+                _plane_scan(px, py, cstart[blo + gy], cstart[bhi + gy], q, x0, y0, hd, km)
+        worst = hd[km]
+        if worst > _plane_bound(R, L, gx, gy, a0, b0, x0, y0, 1):
+            if worst < np.inf:
+                _plane_rect(px, py, cstart, gx, gy, R, L, q, a0, b0, x0, y0, hd, km)
+            else:
+                _plane_rings(px, py, cstart, gx, gy, R, L, q, a0, b0, x0, y0, hd, km)
+        e = hd[km]
+        i = gid[q]
+        eps[i] = e
+        m = 0
+        if e == 0.0:
+            # copies share q's cell (the cell is a function of the coordinates)
+            f = a0 * gy + b0
+            for p in range(cstart[f], cstart[f + 1]):
+                if p != q and px[p] == x0 and py[p] == y0:
+                    m += 1
+        dups[i] = m
+
+
+@njit(cache=True, parallel=True)
+def _plane_par(plane, k, chunks, eps, dups):
+    for c in prange(chunks.shape[0] - 1):
+        _plane_range(plane, k, chunks[c], chunks[c + 1], eps, dups)
+
+
+def joint_eps(Z, k, dx, threads, w=0, trial=None):
+    """``(eps, dups)`` of :func:`joint_knn`: all that KSG algorithm 1 and
+    Frenzel-Pompe need. One x and one y column without a Theiler window go on
+    the plane grid (:func:`_plane_range`) unless the data are too clustered
+    for it (mean occupancy above GRID_MAX_OCCUPANCY); everything else goes to
+    joint_knn. Both give the same values: the k-th smallest distance does
+    not depend on how ties are ordered."""
+    n = Z.shape[0]
+    if Z.shape[1] == 2 and dx == 1 and w == 0 and n > 0:
+        plane = build_plane(Z)
+        if plane[8] <= GRID_MAX_OCCUPANCY:
+            eps = np.empty(n)
+            dups = np.empty(n, np.int64)
+            if threads <= 1:
+                _plane_range(plane, k, 0, n, eps, dups)
+            else:
+                _plane_par(plane, k, chunk_bounds(n, 8 * threads), eps, dups)
+            return eps, dups
+    eps, _, _, dups = joint_knn(Z, k, dx, threads, w, trial)
+    return eps, dups
 
 
 # -- marginal counts -------------------------------------------------------------

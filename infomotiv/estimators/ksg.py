@@ -131,8 +131,10 @@ class KSGEstimator(Estimator):
 
     Notes
     -----
-    *Neighbour search.* A balanced k-d tree with bounding boxes, O(N log N)
-    in practice; one-dimensional marginals are counted by galloping search in
+    *Neighbour search.* A uniform grid (box-assisted search) for joint spaces
+    of up to three dimensions, with its own two-column form for algorithm 1
+    on one x and one y column; a balanced k-d tree with bounding boxes,
+    O(N log N) in practice, for wider or clustered data; one-dimensional marginals are counted by galloping search in
     sorted values, two-dimensional ones by galloping rank bounds and one
     Fenwick-tree sweep, wider ones on a k-d tree. Distances are
     max_c |a_c - b_c| in floating point, so the result equals a brute-force
@@ -322,10 +324,12 @@ class KSGEstimator(Estimator):
         win = self._window(trial)
         X, Y = self._std(X, Y)  # the arguments of the search, column by column
         Z = np.ascontiguousarray(np.hstack((X, Y)))
-        eps, epsx, epsy, dups = self._run(K.joint_knn, Z, k, X.shape[1], **win)
         if self._algorithm == 1:
+            # only the k-th distance: one x and one y column go on the plane grid
+            eps, dups = self._run(K.joint_eps, Z, k, X.shape[1], **win)
             rx, ry, strict = eps, eps, True
         else:
+            eps, epsx, epsy, dups = self._run(K.joint_knn, Z, k, X.shape[1], **win)
             rx, ry, strict = epsx, epsy, False
         nx = self._run(K.marginal_counts, X, rx, strict, **win)
         ny = self._run(K.marginal_counts, Y, ry, strict, **win)
