@@ -77,3 +77,64 @@ def test_settings_without_fast_path_still_right():
     assert est.entropy(ints) == pytest.approx(3.0)
     wide = np.column_stack([x, x])[:, :1]
     assert est.entropy(wide) == Estimator.entropy(est, wide)
+
+
+# -- the lag-1 kernel's table sums (issue 24: column sums from the row sums) ---------
+def _numpy_lag1_table(s, lo, hi, b):
+    """The b x b table of lag-1 bin pairs by numpy: k = floor((v - lo) * w)
+    clipped to [0, b - 1] (the documented binning rule)."""
+    w = b / (hi - lo) if hi > lo else 0.0
+    k = np.clip(np.floor(np.maximum((s - lo) * w, 0.0)), 0, b - 1).astype(np.int64)
+    joint = np.zeros(b * b, np.int64)
+    np.add.at(joint, k[:-1] * b + k[1:], 1)
+    return joint
+
+
+def test_lag1_kernel_equals_the_full_table_sum_bit_for_bit():
+    # _mi_of_rect_table on a numpy-built table is the sum the kernel replaced:
+    # the same terms in the same order, so the same bits (the run loop's
+    # records depend on it); and the plug-in formula by numpy, to 1e-12
+    from infomotiv.estimators import _binned_kernels as K
+
+    rng = np.random.default_rng(24)
+    for trial in range(300):
+        T = int(rng.integers(2, 2500))
+        b = int(rng.choice([1, 2, 3, 30, 64, 65, 100]))
+        s = np.cumsum(rng.normal(scale=rng.uniform(0.01, 2.0), size=T))
+        if trial % 4 == 0:
+            s = np.round(s)  # ties and repeated cells
+        if trial % 7 == 0:
+            s[:] = s[0]  # a constant series
+        lo, hi = float(s.min() - rng.uniform(0, 1)), float(s.max() + rng.uniform(-1, 1))
+        joint = _numpy_lag1_table(s, lo, hi, b)
+        got = K._pi_1d_lag1(s, lo, hi, b)
+        assert got == K._mi_of_rect_table(joint, b, b, T - 1)
+        p = joint.reshape(b, b) / (T - 1)
+        pa, pb = p.sum(1), p.sum(0)
+        nz = p > 0
+        ref = float((p[nz] * np.log(p[nz] / np.outer(pa, pb)[nz])).sum())
+        assert got == pytest.approx(max(ref, 0.0), abs=1e-12)
+
+
+def test_fast_path_follows_attributes_assigned_after_a_call():
+    x = _walk(2000)
+    est = estimators.get("binned", bins=30, range=(-4.0, 4.0))
+    est.entropy(x), est.predictive_information(x)  # the one-column plan is made
+    for name, value in (("normalise", True), ("base", "e"), ("correction", "miller-madow")):
+        setattr(est, name, value)
+        fresh = estimators.get("binned", **est.get_params())
+        assert est.entropy(x) == Estimator.entropy(fresh, x)
+        assert est.predictive_information(x) == Estimator.predictive_information(fresh, x)
+
+
+def test_fast_path_takes_only_the_int_1_for_lag_past_future():
+    x = _walk(500)
+    est = estimators.get("binned", bins=10, range=(-4.0, 4.0))
+    for lag in (True, np.int64(1), 1):
+        try:
+            want = Estimator.predictive_information(est, x, lag)
+        except (TypeError, ValueError) as e:
+            with pytest.raises(type(e)):
+                est.predictive_information(x, lag)
+        else:
+            assert est.predictive_information(x, lag) == want

@@ -123,3 +123,41 @@ def test_mi_through_the_plane_equals_brute_force(seed, n, k, kind):
     est = KSGEstimator(standardise=False, k=k, algorithm=1, base="e")
     got = _quiet(est.mutual_information, X, Y)
     assert got == pytest.approx(brute_ksg(X, Y, k, 1), abs=1e-10)
+
+
+# -- the bucket sort of one-column marginals ----------------------------------------
+@pytest.mark.parametrize(
+    "kind", ["normal", "ties", "signed zeros", "cauchy", "clusters", "outliers"]
+)
+def test_bucket_sort_equals_a_sort_and_the_value_index(kind):
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 3, 40, 3000):
+        x = rng.normal(size=n)
+        if kind == "ties":
+            x = np.round(x * 2) / 2
+        elif kind == "signed zeros":
+            x = np.where(rng.random(n) < 0.5, 0.0, -0.0)
+        elif kind == "cauchy":
+            x = rng.standard_cauchy(size=n)
+        elif kind == "clusters":  # crowded buckets: the argsort branch
+            x = x * 1e-9 + rng.integers(0, 3, size=n) * 1e3
+        elif kind == "outliers" and n > 2:
+            x[:2] = [1e308, -1e308]  # the span overflows: one bucket
+        X = np.ascontiguousarray(x[:, None])
+        order, xs, (tab, lo, inv) = K._bucket_sorted(X, 0)
+        np.testing.assert_array_equal(xs, np.sort(x))
+        np.testing.assert_array_equal(x[order], xs)
+        assert sorted(order.tolist()) == list(range(n))
+        ref_tab, ref_lo, ref_inv = K.value_index(xs)
+        np.testing.assert_array_equal(tab, ref_tab)
+        assert (lo, inv) == (ref_lo, ref_inv)
+        # and the counts it feeds equal a brute-force count
+        r = np.abs(rng.normal(size=n)) * (np.std(x) if np.isfinite(np.std(x)) else 1.0)
+        for strict in (True, False):
+            got = K.marginal_counts(X, r, strict, 1)
+            with np.errstate(over="ignore"):  # 1e308 - -1e308 is inf, as in the kernel
+                d = np.abs(x[:, None] - x[None, :])
+            # a zero radius always counts with <= (exact copies)
+            closed = (not strict) | (r[:, None] == 0.0)
+            inside = (d < r[:, None]) | (closed & (d == r[:, None]))
+            np.testing.assert_array_equal(got, inside.sum(1) - 1)

@@ -268,7 +268,8 @@ def _pi_1d_lag1(s, lo, hi, b):
     bm = b - 1.0
     joint = np.zeros(b * b, np.int64)
     bad = 0
-    prev = _bin_index(s[0], lo, w, bm)
+    first = _bin_index(s[0], lo, w, bm)
+    prev = first
     bad += _not_finite(s[0])
     for t in range(1, T):
         v = s[t]
@@ -278,7 +279,35 @@ def _pi_1d_lag1(s, lo, hi, b):
         prev = c
     if bad:
         return np.nan
-    return _mi_of_rect_table(joint, b, b, T - 1)
+    return _mi_of_lag1_table(joint, b, T - 1, first, prev)
+
+
+@njit(cache=True, inline="always")
+def _mi_of_lag1_table(joint, b, n, first, last):
+    """:func:`_mi_of_rect_table` of the lag-1 pair table of one series whose
+    first and last samples fell in bins ``first`` and ``last``: the column
+    sums (counts of s_1..s_n) are the row sums (counts of s_0..s_{n-1}) with
+    the first sample taken out and the last put in, so the table is read once
+    for its rows and cells only. The same integers summed in the same order:
+    the same bits as _mi_of_rect_table."""
+    s_ab = 0.0
+    s_a = 0.0
+    rows = np.empty(b, np.int64)
+    for i in range(b):
+        row = 0
+        base = i * b
+        for j in range(b):
+            c = joint[base + j]
+            row += c
+            if c > 1:  # 0 log 0 = 1 log 1 = 0: adding them changes no bit of the sum
+                s_ab += _xlogx(c)
+        rows[i] = row
+        if row > 1:
+            s_a += _xlogx(row)
+    s_b = 0.0
+    for j in range(b):
+        s_b += _xlogx(rows[j] - (j == first) + (j == last))
+    return _clamp0(np.log(n) + (s_ab - s_a - s_b) / n)
 
 
 @njit(cache=True)

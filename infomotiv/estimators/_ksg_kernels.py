@@ -1597,6 +1597,74 @@ def _sorted_column(X, c):
 
 
 @njit(cache=True)
+def _bucket_sorted(X, c):
+    """``(order, xs, (tab, lo, inv))``: :func:`_sorted_column` of column c of X
+    and :func:`value_index` of the sorted values, in one bucket sort: the
+    values are counted into value_index's n buckets (whose prefix sums are
+    its table), scattered bucket by bucket, and each bucket is then sorted
+    (insertion sort; np.argsort for a crowded one, so clustered data stay
+    O(n log n)). O(n) for smooth data; the same sorted values and the same
+    table as the radix sort and value_index."""
+    n = X.shape[0]
+    col = np.empty(n)
+    lo = np.inf
+    hi = -np.inf
+    for p in range(n):
+        v = X[p, c]
+        col[p] = v
+        if v < lo:
+            lo = v
+        if v > hi:
+            hi = v
+    B = max(1, n)
+    span = hi - lo
+    inv = 0.0
+    if span > 0.0 and np.isfinite(B / span):
+        inv = B / span
+    bk = np.empty(n, np.int64)
+    tab = np.zeros(B + 1, np.int64)
+    for p in range(n):
+        u = _bucket(col[p], lo, inv, B)
+        bk[p] = u
+        tab[u + 1] += 1
+    for u in range(B):
+        tab[u + 1] += tab[u]
+    fill = tab[:B].copy()
+    order = np.empty(n, np.int64)
+    for p in range(n):
+        u = bk[p]
+        order[fill[u]] = p
+        fill[u] += 1
+    xs = np.empty(n)
+    for p in range(n):
+        xs[p] = col[order[p]]
+    for u in range(B):
+        a = tab[u]
+        e = tab[u + 1]
+        if e - a <= 1:
+            continue
+        if e - a > 32:
+            srt = np.argsort(xs[a:e])
+            seg = xs[a:e].copy()
+            oseg = order[a:e].copy()
+            for m in range(e - a):
+                xs[a + m] = seg[srt[m]]
+                order[a + m] = oseg[srt[m]]
+            continue
+        for m in range(a + 1, e):
+            v = xs[m]
+            o = order[m]
+            j = m
+            while j > a and xs[j - 1] > v:
+                xs[j] = xs[j - 1]
+                order[j] = order[j - 1]
+                j -= 1
+            xs[j] = v
+            order[j] = o
+    return order, xs, (tab, lo if n > 0 else 0.0, inv)
+
+
+@njit(cache=True)
 def _ranks2(X):
     """Both columns of a two-column X sorted, with each row's rank in each."""
     n = X.shape[0]
@@ -1616,8 +1684,7 @@ def marginal_counts_serial(X, radius, strict, w, trial):
     n = X.shape[0]
     out = np.empty(n, np.int64)
     if X.shape[1] == 1:
-        order, xs = _sorted_column(X, 0)
-        tab, lo, inv = value_index(xs)
+        order, xs, (tab, lo, inv) = _bucket_sorted(X, 0)
         _sorted_range(xs, order, radius, strict, 0, n, out, tab, lo, inv)
     elif X.shape[1] == 2:
         ox, xs, rx, ys, ry = _ranks2(X)
@@ -1643,8 +1710,7 @@ def marginal_counts(X, radius, strict, threads, w=0, trial=None):
     out = np.empty(n, np.int64)
     chunks = chunk_bounds(n, 8 * threads)
     if X.shape[1] == 1:
-        order, xs = _sorted_column(X, 0)
-        tab, lo, inv = value_index(xs)
+        order, xs, (tab, lo, inv) = _bucket_sorted(X, 0)
         _sorted_par(xs, order, radius, strict, chunks, out, tab, lo, inv)
     elif X.shape[1] == 2:
         ox, xs, rx, ys, ry = _ranks2(X)

@@ -33,6 +33,10 @@ _MAX_LOG_ALPHABET = 700.0
 
 __all__ = ["BinnedEstimator"]
 
+#: the dtype of plain float64 arrays (numpy keeps one instance of it)
+_F64 = np.dtype(np.float64)
+_ONE = 1
+
 
 def _check_bins(bins: Any) -> tuple[int, ...] | int:
     if isinstance(bins, (list, tuple, np.ndarray)):
@@ -285,9 +289,16 @@ class BinnedEstimator(Estimator):
         )
 
     # -- one fixed-range column: the public methods without the general machinery --
-    def _one_column(self) -> tuple[float, float, int, float] | None:
-        """(lo, hi, bins, log|S|) where one column's H and PI can go straight to
-        the 1-D kernels (plug-in, fixed finite-width edges, not circular), else None."""
+    def __setattr__(self, name: str, value: Any) -> None:
+        # The one-column plan caches what public attributes decide (correction,
+        # normalise, base): assigning any attribute drops it.
+        self.__dict__.pop("_one_column_plan", None)
+        object.__setattr__(self, name, value)
+
+    def _one_column(self) -> tuple[float, float, int, float, float] | None:
+        """(lo, hi, bins, log|S|, unit) where one column's H and PI can go straight
+        to the 1-D kernels (plug-in, fixed finite-width edges, not circular), else
+        None; ``unit`` is what the nats are divided by (:meth:`_unit` of log|S|)."""
         plan = self.__dict__.get("_one_column_plan", False)
         if plan is False:
             plan = None
@@ -297,37 +308,36 @@ class BinnedEstimator(Estimator):
                 except ValueError:  # a per-column spec for more columns
                     spec = None
                 if spec is not None and spec[5] is None and not spec[7]:
-                    plan = (float(spec[1][0]), float(spec[2][0]), int(spec[0][0]), spec[4])
+                    log_s = spec[4]
+                    lo, hi, b = float(spec[1][0]), float(spec[2][0]), int(spec[0][0])
+                    plan = (lo, hi, b, log_s, self._unit(log_s))
             self.__dict__["_one_column_plan"] = plan
         return plan
-
-    @staticmethod
-    def _plain_column(x: Any, min_samples: int) -> np.ndarray | None:
-        """``x`` as a 1-D float64 view where it is one C-contiguous float64 column
-        of enough samples (what check_samples would pass unchanged), else None."""
-        if type(x) is not np.ndarray or x.dtype != np.float64 or not x.flags.c_contiguous:
-            return None
-        if x.ndim == 1:
-            col = x
-        elif x.ndim == 2 and x.shape[1] == 1:
-            col = x[:, 0]
-        else:
-            return None
-        return col if col.shape[0] >= min_samples else None
 
     def _unit(self, log_alphabet: float) -> float:
         return self._divisor(log_alphabet) if self.normalise else self._log_base
 
     def entropy(self, x: Any) -> float:
         """Joint entropy H(X) of the columns of ``x`` ((n,) or (n, d))."""
-        plan = self._one_column()
-        col = None if plan is None else self._plain_column(x, 2)
-        if col is not None:
-            lo, hi, b, log_s = plan
-            self._warn_cells("entropy", col.shape[0], b, stacklevel=3)
-            h = K._entropy_1d(col, lo, hi, b)
-            if h == h:  # NaN: non-finite input, reported by the general path
-                return h / self._unit(log_s)
+        # The one-column fast path: the checks of _plain_column written out (a
+        # C-contiguous float64 ndarray, (n,) or (n, 1), n >= 2), then the
+        # undersampling warning and the kernel, which flags non-finite input
+        # by a NaN (the general path then names the problem).
+        plan = self.__dict__.get("_one_column_plan", False)
+        if plan is False:
+            plan = self._one_column()
+        if plan is not None and type(x) is np.ndarray and x.dtype is _F64:
+            nd = x.ndim
+            col = x if nd == 1 else (x[:, 0] if nd == 2 and x.shape[1] == 1 else None)
+            if col is not None and x.flags.c_contiguous:
+                n = len(col)
+                if n >= 2:
+                    lo, hi, b, _, unit = plan
+                    if b > n:
+                        self._warn_cells("entropy", n, b, stacklevel=3)
+                    h = K._entropy_1d(col, lo, hi, b)
+                    if h == h:
+                        return h / unit
         return super().entropy(x)
 
     def predictive_information(self, s: Any, lag: int = 1, past: int = 1, future: int = 1) -> float:
@@ -339,17 +349,32 @@ class BinnedEstimator(Estimator):
         T - lag - past - future + 2 block pairs. Normalised values divide by
         min(past, future) * log|S|.
         """
-        plan = self._one_column()
-        if plan is not None and lag.__class__ is int and lag == 1 and past.__class__ is int:
-            col = self._plain_column(s, 3) if past == 1 and future.__class__ is int else None
-            if col is not None and future == 1:
-                lo, hi, b, log_s = plan
-                n = col.shape[0] - 1
-                if b * b <= 4 * n + 4096:  # pi_kernel's dense 1-D branch
-                    self._warn_cells("predictive_information", n, b * b, stacklevel=3)
+        # the one-column fast path of entropy, for lag = past = future = 1 (ints)
+        plan = self.__dict__.get("_one_column_plan", False)
+        if plan is False:
+            plan = self._one_column()
+        # (``x is _ONE``: the int 1 itself, as CPython keeps one object for it;
+        # 1.0, True or np.int64(1) take the general path, as before)
+        if (
+            plan is not None
+            and type(s) is np.ndarray
+            and s.dtype is _F64
+            and lag is _ONE
+            and past is _ONE
+            and future is _ONE
+        ):
+            nd = s.ndim
+            col = s if nd == 1 else (s[:, 0] if nd == 2 and s.shape[1] == 1 else None)
+            if col is not None and s.flags.c_contiguous:
+                n = len(col) - 1
+                lo, hi, b, _, unit = plan
+                cells = b * b
+                if n >= 2 and cells <= 4 * n + 4096:  # pi_kernel's dense 1-D branch
+                    if cells > n:
+                        self._warn_cells("predictive_information", n, cells, stacklevel=3)
                     i = K._pi_1d_lag1(col, lo, hi, b)
                     if i == i:
-                        return i / self._unit(log_s)
+                        return i / unit
         return super().predictive_information(s, lag, past, future)
 
     def _check(self, x: Any, name: str, min_samples: int = 2) -> np.ndarray:
