@@ -152,7 +152,9 @@ def test_bucket_sort_equals_a_sort_and_the_value_index(kind):
         np.testing.assert_array_equal(tab, ref_tab)
         assert (lo, inv) == (ref_lo, ref_inv)
         # and the counts it feeds equal a brute-force count
-        r = np.abs(rng.normal(size=n)) * (np.std(x) if np.isfinite(np.std(x)) else 1.0)
+        with np.errstate(over="ignore"):
+            scale = np.std(x)
+        r = np.abs(rng.normal(size=n)) * (scale if np.isfinite(scale) else 1.0)
         for strict in (True, False):
             got = K.marginal_counts(X, r, strict, 1)
             with np.errstate(over="ignore"):  # 1e308 - -1e308 is inf, as in the kernel
