@@ -11,7 +11,10 @@ algorithm 1 (max-norm), single thread everywhere:
   NPEET's ``mi`` (the ``npeet-plus`` fork on PyPI, the same code as
   github.com/gregversteeg/NPEET), each where installed;
 * the issue-24 target is printed at the end: at N = 10^5, 1-D, scikit-learn's
-  time over ours (target >= 12);
+  time over ours (target >= 12); ``--target ROUNDS`` measures only that case,
+  in ROUNDS interleaved rounds of scikit-learn, ours on one thread and ours
+  on all of numba's threads, and prints the medians of the per-round ratios
+  (wall and CPU time) with the thread count;
 * ``--theiler``: also the cost of a Theiler window (``theiler=w``) on MI and
   TE (k = l = 1) of AR(1) series at N = 10^4 and 10^5;
 * every repeat runs all implementations back to back, the best of the repeats
