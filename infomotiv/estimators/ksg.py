@@ -134,8 +134,9 @@ class KSGEstimator(Estimator):
     *Neighbour search.* A uniform grid (box-assisted search) for joint spaces
     of up to three dimensions, with its own two-column form for algorithm 1
     on one x and one y column; a balanced k-d tree with bounding boxes,
-    O(N log N) in practice, for wider or clustered data; one-dimensional marginals are counted by galloping search in
-    sorted values, two-dimensional ones by galloping rank bounds and one
+    O(N log N) in practice, for wider or clustered data; one-dimensional
+    marginals are counted by galloping search in bucket-sorted values,
+    two-dimensional ones by galloping rank bounds and one
     Fenwick-tree sweep, wider ones on a k-d tree. Distances are
     max_c |a_c - b_c| in floating point, so the result equals a brute-force
     O(N^2) evaluation of the same formulas.
