@@ -146,6 +146,12 @@ def test_joint_sign_convention(task_name):
 
 
 def test_zero_controller_stands(loco, rescue2):
+    # Thresholds with slack around the zero controller's measured output (theta = 0, 200
+    # iterations; measured 2026-12-19, mujoco 4.1.0): torso_z 0.337 m (locomotion) and 0.474 m
+    # (rescue, h = 0.2) against the minima 0.25 and 0.2; drift |xy| 2e-10 and 0.085 m against
+    # 0.3; torso up_z 1.000 and 0.990 against 0.99 and 0.8. The independent part is the
+    # geometry: both minima are above the torso's half-height (0.15 / 0.0625 m), i.e. the body
+    # is off the floor.
     for task, z_min in ((loco, 0.25), (rescue2, 0.2)):
         task_short = type(task)(**{**task.get_params(), "horizon": 200})
         ep = task_short.evaluate(np.zeros(task.n_params))
@@ -157,8 +163,10 @@ def test_zero_controller_stands(loco, rescue2):
         d = task_short._local.data if sim is None else sim[1]
         up = d.xmat[task_short._torso].reshape(3, 3)[:, 2]
         # the rescue robot's velocity servos have no torque at their set
-        # point (LpzRobots' TwoAxisServoVel), so its legs sag: measured a
-        # 30 deg nose-down pitch (up_z 0.87), the trunk's front on the floor
+        # point (LpzRobots' TwoAxisServoVel), so its legs may sag: an earlier
+        # session measured a 30 deg nose-down pitch (up_z 0.87); on 2026-12-19
+        # (mujoco 4.1.0) up_z was 0.990 at 200 iterations. The bound 0.8 is a
+        # pitch under 37 deg: tilted, not tipped over
         assert up[2] > (0.99 if task is loco else 0.8)
     ep = type(loco)(horizon=50).evaluate(np.zeros(32))
     assert (ep.sensors[-1, 12:] == 1.0).all()  # all six feet on the ground
@@ -167,18 +175,26 @@ def test_zero_controller_stands(loco, rescue2):
 def test_central_handset_gait_is_a_tripod():
     task = tasks.get("hexapod-locomotion")  # T = 1000 iterations = 10 s
     ep = task.evaluate(handset_cpg_theta())
-    assert ep.r_ex > 0.9 * task.reward_scale  # measured 97 %
+    # measured 2026-12-19 (mujoco 4.1.0; handset_cpg_theta(), central layout, T = 1000):
+    # R_ex 11.65 m = 97.1 % of reward_scale (12 m); the bound 90 % is that output less 7 points
+    # of slack
+    assert ep.r_ex > 0.9 * task.reward_scale
     s = ep.sensors[500:]
+    # a tripod by definition (independent of the measurement): L1/R1 in anti-phase and
+    # L1/R2 in phase; measured correlations -0.997 and +0.995 against the bounds -/+0.8
     assert np.corrcoef(s[:, 0], s[:, 2])[0, 1] < -0.8  # L1 and R1 in anti-phase
     assert np.corrcoef(s[:, 0], s[:, 6])[0, 1] > 0.8  # L1 and R2 in phase
     c = ep.sensors[:, 12:]
-    assert 0.1 < c.mean() < 0.95
+    assert 0.1 < c.mean() < 0.95  # measured 0.443: feet neither always up nor always down
 
 
 def test_handset_cpg_walks_forward():
     task = tasks.get("hexapod-locomotion", layout="modular")  # T = 1000 iterations = 10 s
     ep = task.evaluate(handset_cpg_theta("modular"))
     x, y = ep.info["xy"]
+    # measured 2026-12-19 (mujoco 4.1.0; handset_cpg_theta("modular"), T = 1000): x = 5.48 m,
+    # y = -0.078 m (|y| / x = 0.014); the bounds x > 4 m and |y| < 0.2 x are that output with
+    # 1.5 m and a factor 14 of slack
     assert x > 4.0 and abs(y) < 0.2 * x  # forward, roughly straight
     assert ep.r_ex == pytest.approx(math.hypot(x, y))
     assert ep.r_ex <= task.reward_scale
@@ -186,11 +202,12 @@ def test_handset_cpg_walks_forward():
     s = ep.sensors[500:]
     assert np.corrcoef(s[:, 0], s[:, 2])[0, 1] < -0.8
     assert np.corrcoef(s[:, 0], s[:, 6])[0, 1] > 0.8
-    # contacts are binary and alternate between tripods
+    # contacts are binary and alternate between tripods (mean measured 0.429)
     c = ep.sensors[:, 12:]
     assert set(np.unique(c)) <= {0.0, 1.0}
     assert 0.1 < c.mean() < 0.95
-    # the time-reversed gait (period -40) walks backward
+    # the time-reversed gait (period -40) walks backward: measured x = -5.48 m, the
+    # forward gait mirrored (the bound -4 m as for the forward one)
     ep_back = task.evaluate(handset_cpg_theta("modular", period_steps=-40.0))
     assert ep_back.info["xy"][0] < -4.0
 
@@ -267,8 +284,12 @@ def test_trap_walls(rescue0, rescue2):
     r2 = np.array([ep.r_ex for ep in eps2])
     for ep in eps0 + eps2:  # R_ex = max(0, |xy| - r)
         assert ep.r_ex == pytest.approx(max(0.0, math.hypot(*ep.info["xy"]) - 1.5))
-    # measured with mujoco 4.1.0 (LpzRobots simulations/hexapod/main.cpp
-    # configuration): 13 of 24 escape at h = 0, 7 of 24 at h = 0.2
+    # measured 2026-12-19 (mujoco 4.1.0; 24 controllers theta ~ N(0, 2^2), rng seed 0, the
+    # LpzRobots simulations/hexapod/main.cpp configuration): 13 of 24 escape at h = 0,
+    # 8 of 24 at h = 0.2 (an earlier session measured 7); farthest
+    # 3.55 m and 3.11 m. The bounds (>= 6 escape without walls, the walls hold back
+    # >= 3) leave 7 and 2 escapes of slack; no independent reference exists for an
+    # escape count of random controllers
     assert np.count_nonzero(r0 > 0) >= 6  # without walls, escape is easy
     assert np.count_nonzero(r2 > 0) <= np.count_nonzero(r0 > 0) - 3  # walls hold some back
     # the walls stop the robot: nobody gets farther with walls than the

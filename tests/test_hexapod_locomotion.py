@@ -102,6 +102,9 @@ def test_rhythm_runs_whatever_theta():
     np.testing.assert_array_equal(trajectories[0], trajectories[1])
     o1 = trajectories[0][100:, 0]
     ups = np.flatnonzero((o1[:-1] < 0) & (o1[1:] >= 0))  # upward zero crossings
+    # measured 2026-12-19, mujoco 4.1.0 (3 thetas ~ N(0, 2^2), rng seed 0, updates 100-200):
+    # period 20.3 updates against RHYTHM_PERIOD = 20, amplitude 0.734; the bounds allow -20 % /
+    # +50 % of the period and an amplitude in (0.3, 1) (tanh's range)
     assert 0.8 * RHYTHM_PERIOD < np.diff(ups).mean() < 1.5 * RHYTHM_PERIOD
     assert 0.3 < np.abs(o1).max() < 1.0
 
@@ -112,6 +115,10 @@ def test_most_random_cpgs_walk():
     task = tasks.get("hexapod-locomotion")
     thetas = np.random.default_rng(7).normal(0, 2, (10, 32))
     r = np.array([e.r_ex for e in task.evaluate_batch(thetas, n_jobs=2)])
+    # measured 2026-12-19 (mujoco 4.1.0) on these 10 (rng seed 7): 9 of 10 over 1 m, median
+    # 5.19 m = 0.446 of the hand-set gait's 11.65 m. Slack: 2 of the 10 may fall to <= 1 m, and
+    # the median may drop to 0.25 x 11.65 = 2.9 m (the 100-theta figures above, docs, are the
+    # same kind of measurement; there is no independent reference)
     assert np.mean(r > 1.0) >= 0.7
     assert np.median(r) > 0.25 * task.evaluate(handset_cpg_theta()).r_ex
 
@@ -137,7 +144,8 @@ def test_pgpe_converges_within_250_batches(tmp_path):
     >= 75 % of the best hand-set gait (found by a grid, docs/hexapod.md).
     About 70 s CPU per run, the two runs in two processes."""
     task = tasks.get("hexapod-locomotion")
-    best_handset = task.evaluate(handset_cpg_theta()).r_ex  # 11.65 m
+    # 11.65 m (measured 2026-12-19, mujoco 4.1.0)
+    best_handset = task.evaluate(handset_cpg_theta()).r_ex
     configs = experiments.grid(task="hexapod-locomotion", irf=None, gamma=0.0, seed=[0, 1],
                                batches=250, save_every=250)  # fmt: skip
     first, last = [], []
@@ -183,7 +191,10 @@ def test_servo_under_load_walks_near_the_cap():
     q = ep.sensors[:, :12]
     k = task.controller_every
     speed = np.abs(q[k:] - q[:-k]) / (k * task.timestep)
-    assert np.quantile(speed, 0.99) <= V_MAX * 1.1  # measured: 1.06
+    # V_MAX is YARS's (independent); the factors are output measured 2026-12-19 (mujoco
+    # 4.1.0) plus slack: the 99 % quantile of the speed 1.061 x the cap (bound 1.1), the ThC
+    # joints' 90 % quantile 0.989 x the cap (bound 0.9), torso height 0.530 m (bound 0.3 m)
+    assert np.quantile(speed, 0.99) <= V_MAX * 1.1
     assert np.quantile(speed[:, 0::2], 0.9) >= V_MAX * 0.9  # ThC swings at its cap
     assert ep.info["torso_z"] > 0.3  # on its legs
 
