@@ -21,12 +21,20 @@ Usage::
     python scripts/mutation.py combiners pgpe --minutes 15 --jobs 2
 
 ``--minutes`` bounds each target's run (mutants not run by then are reported
-as such). Writes ``<out>/<target>.md``: the score and every survivor's diff.
+as such); ``--resume`` goes on from an earlier run of the target in ``<out>``
+(its mutants and results kept; only the mutants not run yet, and those whose
+tests changed since, are run), so a long target can be run in parts;
+``--rerun-survivors`` runs only an earlier run's survivors again on a fresh copy
+with the tests as they are now (new tests kill survivors; they cannot revive a
+killed mutant, so the other verdicts stand) and merges the verdicts. Writes
+``<out>/<target>.md``: the score and every survivor's diff.
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
+import difflib
 import os
 import re
 import shutil
@@ -47,11 +55,37 @@ TARGETS = {
                  "tests/test_pgpe_variants.py", "tests/test_cma.py",
                  "tests/test_learners_mutants.py"]),
     "results": (["infomotiv/experiments/results.py"], ["tests/test_results.py",
-                "tests/test_results_stats.py", "tests/test_results_logrank.py"]),
+                "tests/test_results_stats.py", "tests/test_results_logrank.py",
+                "tests/test_results_mutants.py"]),
+    # the rest of learners/ (pgpe.py has its own target)
+    "learners-rest": (["infomotiv/learners/random_search.py", "infomotiv/learners/base.py",
+                      "infomotiv/learners/cma.py", "infomotiv/learners/_kernels.py"],
+                      ["tests/test_learners.py", "tests/test_cma.py",
+                       "tests/test_learners_mutants.py"]),
     "estimators": (["infomotiv/estimators/"], ["tests/test_binned.py",
                    "tests/test_binned_depth.py", "tests/test_binned_edges.py", "tests/test_ksg.py",
                    "tests/test_ksg_depth.py", "tests/test_ksg_standardise.py",
                    "tests/test_pairwise.py"]),
+    # estimators/ Python API files one at a time, each with the tests that exercise it
+    # (the numba kernels are not mutated: mutmut skips decorated functions, and every
+    # kernel is an @njit function)
+    "est-base": (["infomotiv/estimators/base.py"], ["tests/test_binned.py", "tests/test_ksg.py",
+                 "tests/test_gaussian.py", "tests/test_online.py", "tests/test_pairwise.py",
+                 "tests/test_information_dynamics.py", "tests/test_estimators_mutants.py"]),
+    "est-binned": (["infomotiv/estimators/binned.py"], ["tests/test_binned.py",
+                   "tests/test_binned_depth.py", "tests/test_binned_edges.py",
+                   "tests/test_estimators_mutants.py"]),
+    "est-selection": (["infomotiv/estimators/selection.py"],
+                      ["tests/test_information_dynamics.py", "tests/test_estimators_mutants.py"]),
+    "est-gaussian": (["infomotiv/estimators/gaussian.py"], ["tests/test_gaussian.py",
+                     "tests/test_estimators_mutants.py"]),
+    "est-pairwise": (["infomotiv/estimators/pairwise.py"], ["tests/test_pairwise.py",
+                     "tests/test_estimators_mutants.py"]),
+    "est-ksg": (["infomotiv/estimators/ksg.py"], ["tests/test_ksg.py", "tests/test_ksg_depth.py",
+                "tests/test_ksg_standardise.py", "tests/test_ksg_theiler.py",
+                "tests/test_estimators_mutants.py"]),
+    "est-online": (["infomotiv/estimators/online.py"], ["tests/test_online.py",
+                   "tests/test_estimators_mutants.py"]),
 }  # fmt: skip
 
 
@@ -82,12 +116,71 @@ def _results(tree: Path, env: dict) -> dict[str, str]:
     return dict(re.findall(r"^\s*(\S+): (.+?)\s*$", out, flags=re.M))
 
 
-def run_target(target: str, minutes: float, out: Path, jobs: int) -> Path:
+def _mutant_diffs(tree: Path, names: list[str]) -> dict[str, list[str]]:
+    """Each mutant's changed lines, diffed from the mutated sources mutmut wrote under
+    ``tree/mutants`` (its trampolined copy holds every mutant as a function next to the
+    original, ``<f>__mutmut_orig``); much faster than one ``mutmut show`` per mutant."""
+    funcs_by_file: dict[Path, dict[str, str]] = {}
+    out: dict[str, list[str]] = {}
+    for name in names:
+        module, func = name.rsplit(".", 1)
+        src = tree / "mutants" / Path(*module.split("."))
+        src = src.with_suffix(".py") if src.with_suffix(".py").exists() else src / "__init__.py"
+        if src not in funcs_by_file:
+            text = src.read_text()
+            lines = text.splitlines()
+            funcs_by_file[src] = {
+                n.name: "\n".join(lines[n.lineno - 1 : n.end_lineno])
+                for n in ast.walk(ast.parse(text))
+                if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))
+            }
+        funcs = funcs_by_file[src]
+        base = func.rsplit("__mutmut_", 1)[0]
+        mutant, orig = funcs.get(func), funcs.get(base + "__mutmut_orig")
+        if mutant is None or orig is None:
+            out[name] = ["(source not found)"]
+            continue
+        diff = difflib.unified_diff(
+            orig.replace(base + "__mutmut_orig", base).splitlines(),
+            mutant.replace(func, base).splitlines(),
+            lineterm="",
+            n=0,
+        )
+        out[name] = [ln for ln in diff if re.match(r"^[-+](?![-+])", ln)]
+    return out
+
+
+def run_target(
+    target: str, minutes: float, out: Path, jobs: int, resume: bool = False,
+    rerun_survivors: bool = False, report_only: bool = False,
+) -> Path:  # fmt: skip
     paths, tests = TARGETS[target]
     tests = [t for t in tests if (ROOT / t).exists()]
     tree = out / target
-    shutil.rmtree(tree, ignore_errors=True)
-    tree.mkdir(parents=True)
+    env = {**os.environ, "CI": "1", "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    earlier: dict[str, str] = {}
+    names: list[str] = []
+    if rerun_survivors:
+        # a fresh tree with the tests as they are now, running only the earlier run's
+        # survivors: new tests can kill a survivor but not revive a killed mutant, so the
+        # earlier verdicts stand for the others
+        if not (tree / "mutants").is_dir():
+            raise SystemExit(f"--rerun-survivors: no earlier run of {target} in {tree}")
+        earlier = _results(tree, env)
+        names = sorted(n for n, s in earlier.items() if s == "survived")
+        prev = tree.with_name(tree.name + ".prev")
+        shutil.rmtree(prev, ignore_errors=True)
+        tree.rename(prev)
+    elif report_only:
+        if not (tree / "mutants").is_dir():
+            raise SystemExit(f"--report-only: no earlier run of {target} in {tree}")
+    elif not (resume and (tree / "mutants").is_dir()):
+        shutil.rmtree(tree, ignore_errors=True)
+    tree.mkdir(parents=True, exist_ok=True)
+    if report_only:
+        return _report(target, tree, out, env, {}, [], False, 0.0, minutes, jobs)
+    # with --resume the mutants and mutmut's results stay; the sources and tests are
+    # copied afresh, and mutmut re-tests the mutants whose tests or functions changed
     _copy_tree(tree)
     with open(tree / "pyproject.toml", "a") as f:
         f.write(
@@ -97,40 +190,50 @@ def run_target(target: str, minutes: float, out: Path, jobs: int) -> Path:
             'pytest_add_cli_args = ["-p", "no:cacheprovider", "-m", "not slow"]\n'
             'also_copy = ["infomotiv/", "tests/", "examples/"]\n'
         )
-    env = {**os.environ, "CI": "1", "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     t0 = time.monotonic()
-    print(f"[{target}] mutmut on {paths}, tests {tests}", flush=True)
-    try:
-        subprocess.run(
-            ["mutmut", "run", "--max-children", str(jobs)],
-            cwd=tree, env=env, timeout=minutes * 60,
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        )  # fmt: skip
-    except subprocess.TimeoutExpired:
-        print(f"[{target}] time bound reached", flush=True)
+    rerun = f", rerunning {len(names)} survivors" if rerun_survivors else ""
+    print(f"[{target}] mutmut on {paths}, tests {tests}{rerun}", flush=True)
+    if not report_only and (not rerun_survivors or names):
+        try:
+            subprocess.run(
+                ["mutmut", "run", "--max-children", str(jobs), *names],
+                cwd=tree, env=env, timeout=minutes * 60,
+                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            )  # fmt: skip
+        except subprocess.TimeoutExpired:
+            print(f"[{target}] time bound reached", flush=True)
     seconds = time.monotonic() - t0
+    return _report(target, tree, out, env, earlier, names, rerun_survivors, seconds, minutes, jobs)
+
+
+def _report(
+    target: str, tree: Path, out: Path, env: dict, earlier: dict[str, str], names: list[str],
+    rerun_survivors: bool, seconds: float, minutes: float, jobs: int,
+) -> Path:  # fmt: skip
+    paths, tests = TARGETS[target]
+    tests = [t for t in tests if (ROOT / t).exists()]
     status = _results(tree, env)
+    if rerun_survivors:
+        status = {**earlier, **{n: status.get(n, "not checked") for n in names}}
     counts: dict[str, int] = {}
     for s in status.values():
         counts[s] = counts.get(s, 0) + 1
     killed, survived = counts.get("killed", 0), counts.get("survived", 0)
     score = 100.0 * killed / (killed + survived) if killed + survived else float("nan")
+    what = f"{len(names)} earlier survivors rerun" if rerun_survivors else "run"
     lines = [
         f"# Mutation run: {target} ({', '.join(paths)})",
         "",
         f"- tests: {', '.join(tests)}",
         "- " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())),
         f"- score {score:.1f} % (killed / (killed + survived))",
-        f"- {seconds / 60:.1f} min (bound {minutes:g} min), {jobs} workers",
+        f"- {seconds / 60:.1f} min (bound {minutes:g} min), {jobs} workers, {what}",
         "",
         "## Survivors",
         "",
     ]
-    for name in sorted(n for n, s in status.items() if s == "survived"):
-        diff = subprocess.run(
-            ["mutmut", "show", name], cwd=tree, env=env, capture_output=True, text=True
-        ).stdout
-        body = [ln for ln in diff.splitlines() if re.match(r"^[-+](?![-+])", ln)]
+    survivors = sorted(n for n, s in status.items() if s == "survived")
+    for name, body in _mutant_diffs(tree, survivors).items():
         lines.append(f"### {name}\n\n```diff\n" + "\n".join(body) + "\n```\n")
     report = out / f"{target}.md"
     report.write_text("\n".join(lines) + "\n")
@@ -145,6 +248,21 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--jobs", type=int, default=2, help="mutants run at once")
     p.add_argument("--out", type=Path, default=Path("mutation-report"))
     p.add_argument("--list", action="store_true", help="list the targets and exit")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep an earlier run's mutants and results: run only the mutants "
+        "not run yet and those whose tests changed",
+    )
+    p.add_argument(
+        "--rerun-survivors",
+        action="store_true",
+        help="run an earlier run's survivors again, in a fresh copy with the tests as they "
+        "are now (the earlier verdicts stand for the other mutants)",
+    )
+    p.add_argument(
+        "--report-only", action="store_true", help="write the report of an earlier run only"
+    )
     a = p.parse_args(argv)
     if a.list:
         for name, (paths, tests) in TARGETS.items():
@@ -154,7 +272,10 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         p.error(f"unknown targets {sorted(unknown)}; choose from {sorted(TARGETS)}")
     for target in a.targets or list(TARGETS):
-        run_target(target, a.minutes, a.out.resolve(), a.jobs)
+        run_target(
+            target, a.minutes, a.out.resolve(), a.jobs, a.resume, a.rerun_survivors,
+            a.report_only,
+        )  # fmt: skip
     return 0
 
 

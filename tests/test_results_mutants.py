@@ -1,0 +1,320 @@
+"""Results tests that kill the mutants the other tests/test_results*.py let survive.
+
+From a mutmut run over infomotiv/experiments/results.py (scripts/mutation.py
+results; survivors and what became of each in docs/testing.md). Each expected
+value is stated here: a hand table, the module docstring's definition, or an
+independent computation (scipy, enumeration), never the code under test.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+
+import numpy as np
+import pytest
+
+R = importlib.import_module("infomotiv.experiments.results")  # the module, not the function
+
+INF = math.inf
+
+
+# -- number formatting of the text table ------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("p", "text"),
+    [(None, "-"), (math.nan, "-"), (INF, "-"), (1.0, "1"), (0.04567, "0.046"),
+     (0.001, "0.001"), (0.000999, "1.0e-03"), (3.2e-7, "3.2e-07"), (0.0, "0.0e+00")],
+)  # fmt: skip
+def test_fmt_p_hand_table(p, text):
+    """Two significant digits from 1e-3 up, one-decimal scientific notation below."""
+    assert R._fmt_p(p) == text
+
+
+@pytest.mark.parametrize(
+    ("v", "digits", "text"),
+    [(None, 0, "-"), (math.nan, 0, "-"), (INF, 0, "-"), (-INF, 2, "-"), (1234.5678, 0, "1235"),
+     (-0.126, 2, "-0.13"), (7.0, 1, "7.0")],
+)  # fmt: skip
+def test_fmt_hand_table(v, digits, text):
+    assert R._fmt(v, digits) == text
+
+
+def test_fmt_default_is_whole_numbers():
+    assert R._fmt(1234.5678) == "1235"
+    assert R._fmt(-0.4) == "-0"
+
+
+# -- the text table, its notes and the small-cells line, against hand tables -----------
+
+THRESHOLD = 1000.0
+COLUMNS = ["irf", "gamma", "horizon", "n_runs", "r_ex_final_mean", "r_ex_final_median", "ci95",
+           "batches_to", "batches_to_ci95", "n_reached", "p_logrank", "p_logrank_holm",
+           "p_value", "p_holm", "effect_size", "n_reference"]  # fmt: skip
+
+
+def _cell(irf, gamma, horizon, n_runs, mean=0.0, median=0.0, ci95=(0.0, 0.0), batches=INF,
+          reached=0, p_lr=math.nan, p=math.nan, p_holm=math.nan, delta=math.nan):  # fmt: skip
+    t = THRESHOLD
+    return dict(irf=irf, gamma=gamma, horizon=horizon, n_runs=n_runs, r_ex_final_mean=mean,
+                r_ex_final_median=median, ci95=list(ci95), batches_to={t: batches},
+                batches_to_ci95={t: [batches, batches]}, n_reached={t: reached},
+                p_logrank={t: p_lr}, p_logrank_holm={t: p_lr}, p_value=p, p_holm=p_holm,
+                effect_size=delta, n_reference=3 if p == p else 0)  # fmt: skip
+
+
+def _frame(cells, **attrs):
+    import pandas as pd
+
+    df = pd.DataFrame(cells, columns=COLUMNS)
+    df.attrs.update(attrs)
+    return df
+
+
+def _three_cells():
+    """A gamma = 0 cell with irf None, a tested cell, a shared-IRF cell with a numeric
+    non-gamma axis ("horizon"), NaN / inf values and p-values on both sides of 1e-3."""
+    return _frame(
+        [_cell(None, 0.0, 500, 3, 1234.5678, 1200.0, (1000.4, 1500.6), 250.0, 2),
+         _cell("pi", 0.05, 500, 6, 1500.2, 1499.4, (1400.0, 1600.0), INF, 2, 0.0004567,
+               0.04567, 0.09134, 0.3333),
+         _cell(["pi", "entropy"], 0.0125, 1000, 4, -12.7, 3.0, (math.nan, INF), 40.0, 4, 1.0,
+               1.0, 1.0, -1.0)],
+        thresholds=(THRESHOLD,), smooth=50, final_window=0.1,
+    )  # fmt: skip
+
+
+#: the three cells as the table's entries, written by hand from cell_table's docstring:
+#: gamma in %, '-' for None / NaN / inf, R_ex to whole numbers, "reached/runs", the
+#: p-values to two significant digits (scientific below 1e-3), Cliff's delta to 2 decimals
+HEAD = ["irf", "gamma", "horizon", "runs", "R_ex final mean [95% CI]", "median",
+        "reached 1000", "batches to 1000", "p log-rank 1000", "p vs gamma=0", "p Holm",
+        "Cliff's delta"]  # fmt: skip
+ROWS = [
+    ["-", "0 %", "500", "3", "1235 [1000, 1501]", "1200", "2/3", "250", "-", "-", "-", "-"],
+    ["pi", "5 %", "500", "6", "1500 [1400, 1600]", "1499", "2/6", "-", "4.6e-04", "0.046",
+     "0.091", "0.33"],
+    ["pi,entropy", "1.25 %", "1000", "4", "-13 [-, -]", "3", "4/4", "40", "1", "1", "1",
+     "-1.00"],
+]  # fmt: skip
+#: each column right-aligned to its widest entry (counted by hand), two spaces between
+WIDTHS = [10, 6, 7, 4, 24, 6, 12, 15, 15, 12, 6, 13]
+
+
+def test_cell_table_text_against_a_hand_table():
+    want = "\n".join("  ".join(c.rjust(w) for c, w in zip(r, WIDTHS, strict=True))
+                     for r in [HEAD, *ROWS])  # fmt: skip
+    assert R.cell_table(_three_cells()) == want
+
+
+def test_cell_table_markdown_against_a_hand_table():
+    want = "\n".join(
+        ["| irf | gamma | horizon | runs | R_ex final mean [95% CI] | median | reached 1000 "
+         "| batches to 1000 | p log-rank 1000 | p vs gamma=0 | p Holm | Cliff's delta |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|",
+         "| - | 0 % | 500 | 3 | 1235 [1000, 1501] | 1200 | 2/3 | 250 | - | - | - | - |",
+         "| pi | 5 % | 500 | 6 | 1500 [1400, 1600] | 1499 | 2/6 | - | 4.6e-04 | 0.046 | 0.091 "
+         "| 0.33 |",
+         "| pi,entropy | 1.25 % | 1000 | 4 | -13 [-, -] | 3 | 4/4 | 40 | 1 | 1 | 1 | -1.00 |"]
+    )  # fmt: skip
+    assert R.cell_table(_three_cells(), markdown=True) == want
+
+
+def test_cell_table_without_thresholds_and_without_cells():
+    """No ``thresholds`` attribute: no per-threshold columns; no cells: the header alone,
+    each column as wide as its name."""
+    df = _three_cells().iloc[:1].copy()
+    df.attrs = {}
+    head = ["irf", "gamma", "horizon", "runs", "R_ex final mean [95% CI]", "median",
+            "p vs gamma=0", "p Holm", "Cliff's delta"]  # fmt: skip
+    row = ["-", "0 %", "500", "3", "1235 [1000, 1501]", "1200", "-", "-", "-"]
+    widths = [3, 5, 7, 4, 24, 6, 12, 6, 13]
+    want = "\n".join("  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True))
+                     for r in (head, row))  # fmt: skip
+    assert R.cell_table(df) == want
+    empty = _frame([], thresholds=(THRESHOLD,))
+    assert R.cell_table(empty) == "  ".join(HEAD)
+    assert R.cell_table(empty, markdown=True) == "| " + " | ".join(HEAD) + " |\n|" + "---|" * 12
+
+
+NOTES_RUNS = "4 complete runs of 5 in the folder (incomplete ones not counted)."
+NOTES_COLUMNS = (
+    "R_ex final: mean R_ex over the last {fw} % of a run's batches; CI: percentile bootstrap "
+    "of the mean over runs. reached t: runs whose {smooth}-batch moving mean of R_ex reaches "
+    "t; batches to t: the median first batch ('-': not reached by more than half of the "
+    "runs); p log-rank t: two-sided log-rank test of the batches to t against the gamma = 0 "
+    "cell, a run that never reaches t censored at its last batch."
+)
+NOTES_TESTS = (
+    "p: two-sided Mann-Whitney U of final R_ex against the gamma = 0 cell with the same other "
+    "grid values; p Holm: Holm-adjusted over the {m} tested gamma > 0 cells; Cliff's delta: "
+    "P(X > Y) - P(X < Y), X a run of the cell, Y one at gamma = 0."
+)
+NOTES_UNTESTED = "p, p Holm, Cliff's delta: no gamma = 0 cell to compare with (yet)."
+
+
+def test_table_notes_against_the_stated_text():
+    import pandas as pd
+
+    df = _three_cells()
+    df.attrs.update(smooth=30, final_window=0.25)
+    runs = pd.DataFrame({"complete": [True, True, False, True, True]})
+    assert R.table_notes(df, runs) == "\n".join(
+        [NOTES_RUNS, NOTES_COLUMNS.format(fw="25", smooth=30), NOTES_TESTS.format(m=2)]
+    )
+    # without the attributes: final_window's default 10 %, smooth unknown ("?")
+    df.attrs = {}
+    assert R.table_notes(df) == "\n".join(
+        [NOTES_COLUMNS.format(fw="10", smooth="?"), NOTES_TESTS.format(m=2)]
+    )
+    # no tested cell (only gamma = 0), and no cell at all
+    zero = _frame([_cell(None, 0.0, 500, 3)], smooth=50, final_window=0.1)
+    want = "\n".join([NOTES_COLUMNS.format(fw="10", smooth=50), NOTES_UNTESTED])
+    assert R.table_notes(zero) == want
+    assert R.table_notes(_frame([], smooth=50, final_window=0.1)) == want
+    assert R.table_notes(pd.DataFrame()) == "\n".join(
+        [NOTES_COLUMNS.format(fw="10", smooth="?"), NOTES_UNTESTED]
+    )
+
+
+def test_small_cells_against_the_stated_text():
+    # one cell, under the minimum: named with its grid values (gamma in %, lists joined)
+    one = _frame([_cell(["pi", "entropy"], 0.05, 500, 2)])
+    assert R.small_cells(one) == (
+        "1 of 1 cells have fewer than 5 runs, so their CIs and p-values are unreliable: "
+        "irf=pi,entropy gamma=5 % horizon=500 (2)"
+    )
+    assert R.small_cells(one, min_runs=2) is None
+    assert R.small_cells(_frame([])) is None
+    # eight small cells of nine: six named, then how many more
+    cells = [_cell("pi", g / 100, 100 * k, k) for k, g in zip(range(1, 9), [0, 1, 2, 3, 4, 5,
+             6, 7], strict=True)] + [_cell("pi", 0.5, 900, 9)]  # fmt: skip
+    named = "; ".join(f"irf=pi gamma={g:g} % horizon={100 * k} ({k})"
+                      for k, g in zip(range(1, 7), range(6), strict=True))  # fmt: skip
+    assert R.small_cells(_frame(cells), min_runs=9) == (
+        f"8 of 9 cells have fewer than 9 runs, so their CIs and p-values are unreliable: "
+        f"{named}; and 2 more"
+    )
+    # exactly six: all named, no "and ... more"
+    six = _frame(cells[:6])
+    assert R.small_cells(six, min_runs=9).endswith("horizon=600 (6)")
+
+
+# -- float32 input is read as float64 (the documented ``dtype=float64`` reading) -------------
+
+# float32 (1, 2^-24, 2^-24): summed in float32, 1 + 2^-24 rounds back to 1 (ties to even), so
+# a float32 mean is 1/3; in float64 the mean is (1 + 2^-23) / 3
+TINY = np.array([1.0, 2.0**-24, 2.0**-24], dtype=np.float32)
+MEAN64 = (1 + 2.0**-23) / 3
+
+
+def test_final_mean_of_float32_is_the_float64_mean():
+    assert R.final_mean(TINY, 1.0) == MEAN64
+    assert R.final_mean(TINY, 1.0) != float(np.float32(1) / 3)
+
+
+def test_first_reach_of_float32_sums_in_float64():
+    # the 3-batch mean reaches (1 + 2^-23) / 3 at batch 3 in float64 (never in float32)
+    assert R.first_reach(TINY, MEAN64, 3) == 3.0
+
+
+def test_median_inf_of_float32_averages_in_float64():
+    # the two middle values 1 and 1 + 2^-23: their float64 mean 1 + 2^-24 (float32: 1)
+    v = np.array([0.0, 1.0, 1.0 + 2.0**-23, 5.0], dtype=np.float32)
+    got = R.median_inf(v)
+    assert got.dtype == np.float64 and float(got) == 1.0 + 2.0**-24
+    assert float(R.median_inf(np.array([1, 2, 4, 8]))) == 3.0  # integers: a float mean
+
+
+# -- the documented defaults, against computations written here ---------------------------
+
+
+def _moving_first(y, t, w):
+    """First 1-based batch n with mean(y[n - w: n]) >= t, by a plain loop (inf if none)."""
+    for n in range(w, len(y) + 1):
+        if sum(y[n - w : n]) / w >= t:
+            return float(n)
+    return INF
+
+
+def _bootstrap_mean(x, n_boot, seed, level=0.95):
+    """bootstrap_ci's documented procedure: n_boot resamples with replacement from
+    default_rng(seed) (one (n_boot, n) draw of indices), their means, and the
+    (1 - level) / 2 and (1 + level) / 2 quantiles."""
+    idx = np.random.default_rng(seed).integers(0, len(x), size=(n_boot, len(x)))
+    return list(np.quantile(x[idx].mean(axis=1), [(1 - level) / 2, (1 + level) / 2]))
+
+
+@pytest.fixture
+def steps_folder(tmp_path):
+    """Six gamma = 0 runs of 60 batches: 0 before batch b, 1 + sqrt(seed + 2) / 10 from b
+    on (final values far from a lattice, so that other resamples move the interval)."""
+    from .test_results import write_record
+
+    curves = {}
+    for seed, b in enumerate([11, 16, 21, 26, 31, 36]):
+        y = np.zeros(60)
+        y[b - 1 :] = 1.0 + math.sqrt(seed + 2) / 10
+        write_record(tmp_path, "pi", 0.0, seed, y)
+        curves[seed] = y
+    return tmp_path, curves
+
+
+def test_cells_and_results_defaults_smooth_50_n_boot_2000_seed_0(steps_folder):
+    """results() and cells(): smooth 50, n_boot 2000, seed 0, final_window 0.1 (the
+    docstrings), against a plain-loop moving mean and the bootstrap written above."""
+    out, curves = steps_folder
+    t = 0.55
+    want = {s: _moving_first(list(y), t, 50) for s, y in curves.items()}
+    # the threshold tells the windows apart: 50 and 51 batches give other first reaches
+    assert any(_moving_first(list(y), t, 51) != want[s] for s, y in curves.items())
+    got = {int(r["seed"]): r["batches_to"][t] for r in R.results(out, thresholds=[t])
+           .to_dict("records")}  # fmt: skip
+    assert got == pytest.approx({s: math.nan if v == INF else v for s, v in want.items()},
+                                nan_ok=True)  # fmt: skip
+    (row,) = R.cells(out, thresholds=[t]).to_dict("records")
+    reach = sorted(want.values())  # six runs: the median is the mean of the 3rd and 4th
+    median = (reach[2] + reach[3]) / 2
+    assert row["batches_to"][t] == pytest.approx(math.nan if median == INF else median,
+                                                 nan_ok=True)  # fmt: skip
+    finals = np.array([y[-6:].mean() for y in curves.values()])  # the last 10 % = 6 batches
+    assert row["ci95"] == pytest.approx(_bootstrap_mean(finals, 2000, 0), abs=1e-12)
+    assert row["ci95"] != pytest.approx(_bootstrap_mean(finals, 2001, 0), abs=1e-12)
+    assert row["ci95"] != pytest.approx(_bootstrap_mean(finals, 2000, 1), abs=1e-12)
+
+
+# -- the JSON ----------------------------------------------------------------------
+
+
+def test_clean_makes_plain_json_values():
+    """numpy scalars become Python numbers, NaN / inf None, inside lists and dicts too;
+    float keys as %g text."""
+    got = R._clean({1000.0: [np.float64(2.5), np.int64(3), math.nan, INF],
+                    "x": (np.float32(0.5), None), 5: np.array([1.0, -INF])})  # fmt: skip
+    assert got == {"1000": [2.5, 3, None, None], "x": [0.5, None], "5": [1.0, None]}
+    assert type(got["1000"][0]) is float and type(got["1000"][1]) is int
+    assert R._clean(np.float64(7.25)) == 7.25 and R._clean(np.bool_(True)) is True
+
+
+def test_to_json_run_keys_in_order(steps_folder):
+    """Each run object: run_id, its grid values, then complete, batches_done, r_ex_final,
+    batches_to (RUN_KEYS' order, the grid values after run_id)."""
+    out, _ = steps_folder
+    runs, cells_df, _ = R.tables(out, thresholds=[0.5], n_boot=20)
+    doc = R.to_json(runs, cells_df)
+    for r in doc["runs"]:
+        assert list(r) == ["run_id", "irf", "gamma", "seed", "complete", "batches_done",
+                           "r_ex_final", "batches_to"]  # fmt: skip
+    assert list(doc["cells"][0])[:2] == ["irf", "gamma"]
+
+
+def test_task_thresholds_of_a_task_without_the_attribute(monkeypatch):
+    """A registered task class without ``thresholds`` has none (not an error)."""
+    from infomotiv import tasks
+
+    class Bare:
+        pass
+
+    monkeypatch.setattr(tasks.registry, "factory", lambda name: Bare)
+    assert R.task_thresholds("bare") == ()
