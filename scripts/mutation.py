@@ -162,12 +162,13 @@ def run_target(
     names: list[str] = []
     if rerun_survivors:
         # a fresh tree with the tests as they are now, running only the earlier run's
-        # survivors: new tests can kill a survivor but not revive a killed mutant, so the
-        # earlier verdicts stand for the others
+        # survivors (and its timeouts, which a loaded machine can cause): new tests can
+        # kill a survivor but not revive a killed mutant, so the earlier verdicts stand
+        # for the others
         if not (tree / "mutants").is_dir():
             raise SystemExit(f"--rerun-survivors: no earlier run of {target} in {tree}")
         earlier = _results(tree, env)
-        names = sorted(n for n, s in earlier.items() if s == "survived")
+        names = sorted(n for n, s in earlier.items() if s in ("survived", "timeout"))
         prev = tree.with_name(tree.name + ".prev")
         shutil.rmtree(prev, ignore_errors=True)
         tree.rename(prev)

@@ -318,3 +318,34 @@ def test_task_thresholds_of_a_task_without_the_attribute(monkeypatch):
 
     monkeypatch.setattr(tasks.registry, "factory", lambda name: Bare)
     assert R.task_thresholds("bare") == ()
+
+
+def test_cells_passes_its_seed_and_accepts_one_resample(steps_folder):
+    out, curves = steps_folder
+    finals = np.array([y[-6:].mean() for y in curves.values()])
+    (row,) = R.cells(out, thresholds=[0.5], n_boot=300, seed=5).to_dict("records")
+    assert row["ci95"] == pytest.approx(_bootstrap_mean(finals, 300, 5), abs=1e-12)
+    # n_boot = 1 is allowed (">= 1"): one resample, so both ends are its mean
+    (row,) = R.cells(out, thresholds=[0.5], n_boot=1, seed=3).to_dict("records")
+    idx = np.random.default_rng(3).integers(0, 6, size=(1, 6))
+    assert row["ci95"] == [pytest.approx(finals[idx].mean(), abs=1e-12)] * 2
+    with pytest.raises(ValueError, match=r"^n_boot must be >= 1, got 0$"):
+        R.cells(out, thresholds=[0.5], n_boot=0)
+
+
+# -- the log-rank test's messages name the sample ----------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [(([1.0, 2.0], [5.0], [1.0], [5.0]), r"^x and x_last must be non-empty"),
+     (([1.0], [5.0], [1.0, 2.0], [5.0]), r"^y and y_last must be non-empty"),
+     (([math.nan], [5.0], [1.0], [5.0]), r"^x: times must not be NaN"),
+     (([1.0], [5.0], [1.0], [math.inf]), r"^y: times must not be NaN \(inf: never reached\), "
+                                         r"last finite"),
+     (([7.0], [5.0], [1.0], [5.0]), r"^x: a run reaches the threshold after its last batch"),
+     (([1.0], [5.0], [7.0], [5.0]), r"^y: a run reaches the threshold after its last batch")],
+)  # fmt: skip
+def test_logrank_messages_name_the_sample(args, message):
+    with pytest.raises(ValueError, match=message):
+        R.logrank_p(*args)
