@@ -325,6 +325,16 @@ def test_cells_passes_its_seed_and_accepts_one_resample(steps_folder):
     finals = np.array([y[-6:].mean() for y in curves.values()])
     (row,) = R.cells(out, thresholds=[0.5], n_boot=300, seed=5).to_dict("records")
     assert row["ci95"] == pytest.approx(_bootstrap_mean(finals, 300, 5), abs=1e-12)
+    # the interval of the median batches to 0.5 uses the same seed: resampled medians of
+    # six runs (the mean of the 3rd and 4th), their inverted-CDF 2.5 and 97.5 % quantiles
+    reach = np.array([_moving_first(list(y), 0.5, 50) for y in curves.values()])
+    idx = np.random.default_rng(5).integers(0, 6, size=(300, 6))
+    medians = np.sort(reach[idx], axis=1)[:, 2:4].mean(axis=1)
+    want = np.quantile(medians, [0.025, 0.975], method="inverted_cdf")
+    assert row["batches_to_ci95"][0.5] == list(want)
+    assert list(want) != list(np.quantile(np.sort(reach[np.random.default_rng(0).integers(
+        0, 6, size=(300, 6))], axis=1)[:, 2:4].mean(axis=1), [0.025, 0.975],
+        method="inverted_cdf"))  # the seed matters here  # fmt: skip
     # n_boot = 1 is allowed (">= 1"): one resample, so both ends are its mean
     (row,) = R.cells(out, thresholds=[0.5], n_boot=1, seed=3).to_dict("records")
     idx = np.random.default_rng(3).integers(0, 6, size=(1, 6))
@@ -349,3 +359,82 @@ def test_cells_passes_its_seed_and_accepts_one_resample(steps_folder):
 def test_logrank_messages_name_the_sample(args, message):
     with pytest.raises(ValueError, match=message):
         R.logrank_p(*args)
+
+
+# -- _cells_frame: the cells' order, list-valued axes, duplicates, untested cells ---------
+
+
+def _names_in_order(folder):
+    return [p.stem for p in sorted(folder.glob("*.json")) if p.name != "sweep.json"]
+
+
+def test_cells_order_pi_entropy_other_irfs_then_none_numbers_ascending(tmp_path):
+    """Cells sort by their grid values in turn: IRFs in the paper's order (pi, entropy),
+    then other names as text, None last; numbers ascending (500 before 1000, which as
+    text would sort first)."""
+    from .test_results import write_record
+
+    y = np.linspace(0, 1, 60)
+    for irf in ["entropy", "pi"]:
+        for h in (1000, 500):
+            write_record(tmp_path, irf, 0.05, 0, y, horizon=h)
+    for h in (1000, 500):
+        write_record(tmp_path, None, 0.0, 0, y, horizon=h)
+    # "Ais" sorts before "zeta", but its record after it in the folder (run ids begin with
+    # the task's name; the task is no grid axis here, sweep.json names the axes)
+    a = write_record(tmp_path, "Ais", 0.05, 0, y, horizon=500, extra={"task": "zz-task"})
+    z = write_record(tmp_path, "zeta", 0.05, 0, y, horizon=500, extra={"task": "aa-task"})
+    assert _names_in_order(tmp_path).index(z.name) < _names_in_order(tmp_path).index(a.name)
+    (tmp_path / "sweep.json").write_text('{"axes": ["irf", "gamma", "task_params.horizon"]}')
+    df = R.cells(tmp_path, thresholds=[])
+    irf = [v if isinstance(v, str) else None for v in df["irf"]]  # pandas may show None as NaN
+    got = list(zip(irf, df["gamma"], df["task_params.horizon"], strict=True))
+    assert got == [("pi", 0.05, 500), ("pi", 0.05, 1000), ("entropy", 0.05, 500),
+                   ("entropy", 0.05, 1000), ("Ais", 0.05, 500), ("zeta", 0.05, 500),
+                   (None, 0.0, 500), (None, 0.0, 1000)]  # fmt: skip
+
+
+def test_list_valued_axis_stays_a_list(tmp_path):
+    from .test_results import write_record
+
+    y = np.linspace(0, 1, 60)
+    for w in ([1, 2], [3, 4]):
+        for gamma in (0.0, 0.05):
+            write_record(tmp_path, "pi", gamma, 0, y, weights=w)
+    df = R.cells(tmp_path, thresholds=[])
+    assert [type(v) for v in df["task_params.weights"]] == [list] * 4
+    assert sorted(map(tuple, df["task_params.weights"])) == [(1, 2), (1, 2), (3, 4), (3, 4)]
+
+
+def test_duplicate_of_the_first_listed_irf_still_joins_the_others(tmp_path):
+    """A shared gamma = 0 run (irf [pi, entropy]) read after a one-IRF pi run of the same
+    seed and R_ex: it repeats that run in the pi cell (counted once, one warning that
+    counts it) and still joins the entropy cell; the warning points at the caller."""
+    from .test_results import write_record
+
+    y = np.linspace(0, 1, 60)
+    # the one-IRF run first in the folder (run ids begin with the task's name; the task is
+    # no grid axis here, sweep.json names the axes)
+    old = write_record(tmp_path, "pi", 0.0, 0, y, extra={"task": "aa-task"})
+    shared = write_record(tmp_path, ["pi", "entropy"], 0.0, 0, y)
+    assert _names_in_order(tmp_path).index(old.name) < _names_in_order(tmp_path).index(shared.name)
+    (tmp_path / "sweep.json").write_text('{"axes": ["irf", "gamma", "seed"]}')
+    with pytest.warns(UserWarning) as caught:
+        _, df, _ = R.tables(tmp_path, thresholds=[], n_boot=10)
+    (w,) = [c for c in caught if "repeat" in str(c.message)]
+    assert str(w.message) == ("1 run(s) repeat the R_ex of a run of the same seed in their "
+                              "cell (the same learning); each is counted once")  # fmt: skip
+    assert w.filename == __file__
+    assert dict(zip(df["irf"], df["n_runs"], strict=True)) == {"pi": 1, "entropy": 1}
+
+
+def test_untested_cells_have_nan_p_and_delta(tmp_path):
+    """With no gamma > 0 cell, p_value and effect_size are NaN (a float column), as for
+    any untested cell."""
+    from .test_results import write_record
+
+    for seed in range(3):
+        write_record(tmp_path, "pi", 0.0, seed, np.linspace(0, seed + 1, 60))
+    df = R.cells(tmp_path, thresholds=[])
+    for col in ("p_value", "effect_size", "p_holm"):
+        assert df[col].dtype == np.float64 and df[col].isna().all(), col
