@@ -438,3 +438,77 @@ def test_untested_cells_have_nan_p_and_delta(tmp_path):
     df = R.cells(tmp_path, thresholds=[])
     for col in ("p_value", "effect_size", "p_holm"):
         assert df[col].dtype == np.float64 and df[col].isna().all(), col
+
+
+def test_cells_frame_keeps_smooth_and_final_window_for_the_notes(steps_folder):
+    out, _ = steps_folder
+    df = R.cells(out, thresholds=[0.5], smooth=7, final_window=0.2, n_boot=10)
+    assert df.attrs == {"thresholds": (0.5,), "smooth": 7, "final_window": 0.2}
+    assert "last 20 % of a run's batches" in R.table_notes(df)
+    assert "7-batch moving mean" in R.table_notes(df)
+
+
+def test_tables_defaults_are_the_documented_ones(steps_folder):
+    """tables(): smooth 50, n_boot 2000, seed 0 (as cells())."""
+    out, curves = steps_folder
+    runs, df, _ = R.tables(out, thresholds=[0.5])
+    want = [_moving_first(list(y), 0.5, 50) for y in curves.values()]
+    assert list(runs["batches_to"].map(lambda d: d[0.5])) == want
+    (row,) = df.to_dict("records")
+    finals = np.array([y[-6:].mean() for y in curves.values()])
+    assert row["ci95"] == pytest.approx(_bootstrap_mean(finals, 2000, 0), abs=1e-12)
+
+
+# -- what load_records reads ------------------------------------------------------------
+
+
+def test_only_run_records_are_read_and_the_others_ignored_silently(steps_folder):
+    """Hidden files (a copy of a record under a dot name), checkpoints and sweep.json are
+    no run records, even unreadable; JSON objects without both "config" and
+    "batches_done", or that are no object, are ignored without a warning."""
+    import warnings
+
+    out, curves = steps_folder
+    first = sorted(out.glob("*.json"))[0]
+    (out / ("." + first.name)).write_text(first.read_text())
+    (out / ("." + first.stem + ".npz")).write_bytes(first.with_suffix(".npz").read_bytes())
+    (out / "x.ckpt.json").write_text("{truncated")
+    (out / "sweep.json").write_text("{truncated")
+    (out / "cfg.json").write_text('{"config": {"task": "cartpole-swingup"}}')
+    (out / "done.json").write_text('{"batches_done": 3}')
+    (out / "list.json").write_text("[1, 2]")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        recs = R.load_records(out)
+    assert len(recs) == len(curves) and not any(r.run_id.startswith(".") for r in recs)
+
+
+# -- statistics -------------------------------------------------------------------------
+
+
+def test_mann_whitney_of_two_values_is_the_tie_corrected_normal_approximation():
+    """Two distinct values in all (not all tied): scipy's p, not the all-tied 1."""
+    from .test_results_stats import asymptotic_mwu_p
+
+    x, y = np.array([1.0, 1.0, 1.0, 1.0, 0.0]), np.array([0.0, 0.0, 0.0, 0.0, 1.0])
+    p = R._mwu(x, y)
+    assert p == pytest.approx(asymptotic_mwu_p(x, y), rel=1e-12)
+    assert p < 0.2
+
+
+def test_bootstrap_ci_defaults_level_and_one_resample():
+    """bootstrap_ci against the documented procedure written above: defaults n_boot 2000
+    and seed 0, the level's quantiles (1 - level) / 2 and (1 + level) / 2, n_boot = 1."""
+    x = np.array([0.3, 1.7, 2.2, 3.9, 4.1, 8.6, 9.0])
+    assert list(R.bootstrap_ci(x)) == pytest.approx(_bootstrap_mean(x, 2000, 0), abs=1e-12)
+    for level in (0.95, 0.5):
+        got = R.bootstrap_ci(x, np.mean, 400, 3, level=level)
+        assert list(got) == pytest.approx(_bootstrap_mean(x, 400, 3, level), abs=1e-12)
+    one = R.bootstrap_ci(x, np.mean, 1, 4)
+    assert one[0] == one[1] == pytest.approx(x[np.random.default_rng(4).integers(0, 7, 7)].mean())
+
+
+def test_bootstrap_ci_of_float32_resamples_in_float64():
+    x32 = np.array([1.0, 2.0**-24, 2.0**-24, 2.0**-24], dtype=np.float32)
+    got = R.bootstrap_ci(x32, np.mean, 50, 0)
+    assert list(got) == pytest.approx(_bootstrap_mean(x32.astype(np.float64), 50, 0), abs=0)
