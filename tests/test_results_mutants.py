@@ -512,3 +512,83 @@ def test_bootstrap_ci_of_float32_resamples_in_float64():
     x32 = np.array([1.0, 2.0**-24, 2.0**-24, 2.0**-24], dtype=np.float32)
     got = R.bootstrap_ci(x32, np.mean, 50, 0)
     assert list(got) == pytest.approx(_bootstrap_mean(x32.astype(np.float64), 50, 0), abs=0)
+
+
+def test_flatten_only_the_params_dicts_and_hash_nested_values(tmp_path):
+    """Only ``*_params`` dicts are flattened ("task_params.horizon"); another dict-valued
+    key is one axis, its values told apart however deep they differ."""
+    from .test_results import write_record
+
+    y = np.linspace(0, 1, 60)
+    for opts in ({"a": 1, "b": [1, 2]}, {"a": 1, "b": [1, 3]}):
+        write_record(tmp_path, "pi", 0.0, 0, y, horizon=500, extra={"engine_opts": opts})
+    write_record(tmp_path, "pi", 0.0, 1, y, horizon=700, extra={"engine_opts": opts})
+    assert R.sweep_axes(tmp_path) == ["irf", "gamma", "engine_opts", "task_params.horizon",
+                                      "seed"]  # fmt: skip
+
+
+def test_records_carry_their_path_cpu_time_and_r_in_by_irf(tmp_path):
+    from infomotiv import experiments
+
+    from .test_results import write_record
+
+    y = np.linspace(0, 1, 60)
+    one = write_record(tmp_path / "a", "pi", 0.05, 0, y)
+    shared = write_record(tmp_path / "b", ["pi", "entropy"], 0.0, 0, y)  # r_in: entropy's
+    (rec,) = R.load_records(tmp_path / "a")
+    assert rec.path == one.with_name(one.name + ".json")
+    assert list(rec.r_in) == ["pi"] and (rec.r_in["pi"] == 0.5).all()
+    (rec,) = R.load_records(tmp_path / "b")
+    assert rec.path == shared.with_name(shared.name + ".json")
+    assert list(rec.r_in) == ["entropy"] and (rec.r_in["entropy"] == 0.5).all()
+    # cpu_time as saved
+    res = experiments.load_result(one.with_name(one.name + ".json"))
+    res.cpu_time = 12.5
+    experiments.save_result(res, tmp_path / "c" / one.name)
+    (rec,) = R.load_records(tmp_path / "c")
+    assert rec.cpu_time == 12.5
+
+
+def test_load_records_messages_and_complete_only(tmp_path, monkeypatch):
+    import warnings
+
+    from .test_results import write_record
+
+    with pytest.raises(FileNotFoundError, match=r"^no results folder .*nowhere$"):
+        R.load_records(tmp_path / "nowhere")
+    y = np.linspace(0, 1, 60)
+    done = write_record(tmp_path, "pi", 0.0, 0, y)
+    write_record(tmp_path, "pi", 0.0, 1, y, complete=False)
+    assert [r.run_id for r in R.load_records(tmp_path, complete_only=True)] == [done.name]
+    assert len(R.load_records(tmp_path)) == 2
+    bad = tmp_path / "broken.json"
+    bad.write_text('{"config": ')  # json's own message names the fault
+    with pytest.warns(R.DamagedRecordWarning) as caught:
+        R.load_records(tmp_path)
+    (w,) = [c for c in caught if bad.name in str(c.message)]
+    assert str(w.message) == (f"skipping damaged record {bad}: Expecting value: line 1 "
+                              "column 12 (char 11)")  # fmt: skip
+    assert w.filename == __file__
+    bad.unlink()
+
+    def fails(path):  # an error without a message: the reason is its type's name
+        raise ValueError()
+
+    monkeypatch.setattr(R.store, "load_result", fails)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert R.load_records(tmp_path) == []
+    assert sorted(str(c.message) for c in caught)[0].endswith(": ValueError")
+
+
+def test_unreadable_manifest_warning(tmp_path):
+    from .test_results import write_record
+
+    write_record(tmp_path, "pi", 0.0, 0, np.linspace(0, 1, 60))
+    (tmp_path / "sweep.json").write_text("{truncated")
+    with pytest.warns(R.DamagedRecordWarning) as caught:
+        axes = R.sweep_axes(tmp_path)
+    assert axes == ["irf", "gamma", "seed"]
+    (w,) = caught
+    assert str(w.message).startswith(f"ignoring unreadable {tmp_path / 'sweep.json'}: Expecting")
+    assert w.category is R.DamagedRecordWarning and w.filename == __file__
