@@ -592,3 +592,52 @@ def test_unreadable_manifest_warning(tmp_path):
     (w,) = caught
     assert str(w.message).startswith(f"ignoring unreadable {tmp_path / 'sweep.json'}: Expecting")
     assert w.category is R.DamagedRecordWarning and w.filename == __file__
+
+
+def test_validation_messages():
+    with pytest.raises(ValueError, match=r"^smooth \(the moving-mean window\) must be >= 1, "
+                       r"got 0$"):  # fmt: skip
+        R._check_smooth(0)
+    with pytest.raises(ValueError, match=r"^thresholds must be finite numbers, got \[1\.0, "
+                       r"inf\]$"):  # fmt: skip
+        R._thresholds([], [1.0, INF])
+    with pytest.raises(ValueError, match=r"^Cliff's delta needs two non-empty samples$"):
+        R.cliffs_delta([], [1.0])
+
+
+def test_final_mean_of_one_batch_is_that_batch():
+    assert R.final_mean([7.0]) == 7.0 and R.final_mean([7.0], 1.0) == 7.0
+    assert math.isnan(R.final_mean([]))
+
+
+def test_short_axis_names_and_keys_that_follow_from_irf(tmp_path):
+    """A manifest may name a ``*_params`` key by its short name ("angle_input"); a short
+    name two keys share ("scale": combiner_params.scale and task_params.scale) gives no
+    value. A key that follows from the IRF at each gamma ("estimator" here) is no axis."""
+    from .test_results import write_record
+
+    y = np.linspace(0, 1, 60)
+    for irf, est in (("pi", "binned"), ("entropy", "ksg")):
+        for angle in ("x", "y"):
+            write_record(tmp_path, irf, 0.05, 0, y, angle_input=angle, scale=2.0,
+                         extra={"estimator": est})  # fmt: skip
+    assert R.sweep_axes(tmp_path) == ["irf", "gamma", "task_params.angle_input", "seed"]
+    (tmp_path / "sweep.json").write_text('{"axes": ["angle_input", "scale"]}')
+    df = R.cells(tmp_path, thresholds=[])
+    assert sorted(zip(df["irf"], df["angle_input"], strict=True)) == [
+        ("entropy", "x"), ("entropy", "y"), ("pi", "x"), ("pi", "y")]  # fmt: skip
+    assert df["scale"].isna().all()
+
+
+def test_run_table_columns_and_attrs(tmp_path):
+    """results(): the columns in their documented order even for an empty folder, and the
+    thresholds and smooth it used as attributes."""
+    from .test_results import write_record
+
+    cols = ["run_id", "irf", "gamma", "seed", "complete", "batches_done", "r_ex_final",
+            "batches_to", "wall_time"]  # fmt: skip
+    assert list(R.results(tmp_path).columns) == cols and len(R.results(tmp_path)) == 0
+    write_record(tmp_path, "pi", 0.0, 0, np.linspace(0, 1, 60))
+    runs = R.results(tmp_path, thresholds=[0.5], smooth=7)
+    assert list(runs.columns) == cols
+    assert runs.attrs == {"thresholds": (0.5,), "smooth": 7}
