@@ -641,3 +641,8 @@ def test_run_table_columns_and_attrs(tmp_path):
     runs = R.results(tmp_path, thresholds=[0.5], smooth=7)
     assert list(runs.columns) == cols
     assert runs.attrs == {"thresholds": (0.5,), "smooth": 7}
+
+
+def test_holm_message():
+    with pytest.raises(ValueError, match=r"^p-values must lie in \[0, 1\] \(no NaN\)$"):
+        R.holm([0.5, math.nan])
