@@ -196,11 +196,15 @@ def run_target(
     print(f"[{target}] mutmut on {paths}, tests {tests}{rerun}", flush=True)
     if not report_only and (not rerun_survivors or names):
         try:
-            subprocess.run(
+            done = subprocess.run(
                 ["mutmut", "run", "--max-children", str(jobs), *names],
                 cwd=tree, env=env, timeout=minutes * 60,
                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
             )  # fmt: skip
+            if done.returncode:
+                # most often the unmutated tests fail under mutmut (its stats run)
+                print(f"[{target}] mutmut exited with {done.returncode}: run `mutmut run` "
+                      f"in {tree} to see why", flush=True)  # fmt: skip
         except subprocess.TimeoutExpired:
             print(f"[{target}] time bound reached", flush=True)
     seconds = time.monotonic() - t0

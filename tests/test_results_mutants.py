@@ -653,3 +653,79 @@ def test_run_table_columns_and_attrs(tmp_path):
 def test_holm_message():
     with pytest.raises(ValueError, match=r"^p-values must lie in \[0, 1\] \(no NaN\)$"):
         R.holm([0.5, math.nan])
+
+
+# -- survivors of the full run of 2026-12-23 (docs/testing.md) ---------------------------
+
+
+def test_cells_default_thresholds_are_the_tasks(steps_folder):
+    """cells() without thresholds: the cart-pole's (1000, the task's ``thresholds``),
+    none of the step curves (at most 1.25) reaching it."""
+    out, _ = steps_folder
+    (row,) = R.cells(out, n_boot=10).to_dict("records")
+    assert list(row["batches_to"]) == [1000.0]
+    assert math.isnan(row["batches_to"][1000.0]) and row["n_reached"] == {1000.0: 0}
+
+
+def test_cells_frame_without_thresholds_takes_the_tasks(steps_folder):
+    """plot_sweep(kind="thresholds") passes its thresholds (default None) straight to
+    the cell frame, which then reads them off the complete runs' task."""
+    out, _ = steps_folder
+    records = R.load_records(out)
+    df = R._cells_frame(records, R.sweep_axes(out, records), 0.1, None, 50, 10, 0)
+    assert df.attrs["thresholds"] == (1000.0,)
+    assert list(df.loc[0, "batches_to"]) == [1000.0]
+
+
+def test_cells_of_a_grid_whose_manifest_omits_irf_and_gamma(tmp_path):
+    """A sweep.json naming a task parameter and the seed only: irf and gamma are axes
+    still (every cell has them, so cells_frame's branches for a grid without them are
+    unreachable through the API: docs/testing.md), one cell per horizon."""
+    from .test_results import write_record
+
+    for horizon, level in ((500, 1.0), (700, 3.0)):
+        for seed in range(3):
+            write_record(tmp_path, "pi", 0.0, seed, np.full(60, level + seed), horizon=horizon)
+    (tmp_path / "sweep.json").write_text('{"axes": ["task_params.horizon", "seed"]}')
+    assert set(R.sweep_axes(tmp_path)) == {"task_params.horizon", "seed", "irf", "gamma"}
+    df = R.cells(tmp_path, thresholds=[2.5], n_boot=10)
+    assert list(df["task_params.horizon"]) == [500, 700]
+    assert list(df["irf"]) == ["pi", "pi"] and list(df["gamma"]) == [0.0, 0.0]
+    assert list(df["n_runs"]) == [3, 3]
+    assert list(df["r_ex_final_mean"]) == [2.0, 4.0]
+    assert [d[2.5] for d in df["n_reached"]] == [1, 3]  # levels 1, 2, 3 and 3, 4, 5
+    assert df["p_value"].isna().all() and (df["n_reference"] == 0).all()
+
+
+def test_short_axis_name_is_the_last_part_of_a_nested_key():
+    """A short name matches the last dotted part of a flattened key (a nested
+    parameter), and only where exactly one key ends so."""
+    assert R._grid_value({"task_params.a.b": 3, "seed": 0}, "b") == 3
+    assert R._grid_value({"task_params.b": 3, "learner_params.x.b": 4}, "b") is None
+    assert R._grid_value({"task_params.a.b": 3}, "a.b") is None  # a short name has no dot
+
+
+def test_small_cells_with_seven_names_six_and_one_more():
+    cells = [_cell("pi", g / 100, 100 * k, k) for k, g in zip(range(1, 8), range(7),
+             strict=True)]  # fmt: skip
+    text = R.small_cells(_frame(cells), min_runs=9)
+    assert text.startswith("7 of 7 cells have fewer than 9 runs")
+    assert text.endswith("horizon=600 (6); and 1 more")
+
+
+def test_logrank_of_degenerate_samples_warns_nothing():
+    """No event, events where one sample alone is at risk, one run each: p = 1 or a
+    valid p, and no floating-point warning on the way."""
+    import warnings
+
+    cases = [
+        ([INF, INF], [9.0, 9.0], [INF], [9.0]),  # nobody reaches it
+        ([1.0], [9.0], [INF], [0.5]),  # y censored before x's event: x alone at risk
+        ([2.0], [9.0], [3.0], [9.0]),  # one run each
+        ([2.0, 2.0], [9.0, 9.0], [2.0], [9.0]),  # every run at risk has the event
+    ]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ps = [R.logrank_p(*c) for c in cases]
+    assert ps[0] == 1.0 and ps[1] == 1.0 and ps[3] == 1.0
+    assert 0.0 < ps[2] <= 1.0
