@@ -35,6 +35,7 @@ from __future__ import annotations
 import argparse
 import ast
 import difflib
+import json
 import os
 import re
 import shutil
@@ -167,7 +168,10 @@ def run_target(
         # for the others
         if not (tree / "mutants").is_dir():
             raise SystemExit(f"--rerun-survivors: no earlier run of {target} in {tree}")
-        earlier = _results(tree, env)
+        # a chain of reruns: the verdicts the last report gave (a rerun's mutmut knows
+        # only the mutants it ran)
+        saved = tree / "verdicts.json"
+        earlier = json.loads(saved.read_text()) if saved.exists() else _results(tree, env)
         names = sorted(n for n, s in earlier.items() if s in ("survived", "timeout"))
         prev = tree.with_name(tree.name + ".prev")
         shutil.rmtree(prev, ignore_errors=True)
@@ -179,7 +183,9 @@ def run_target(
         shutil.rmtree(tree, ignore_errors=True)
     tree.mkdir(parents=True, exist_ok=True)
     if report_only:
-        return _report(target, tree, out, env, {}, [], False, 0.0, minutes, jobs)
+        saved = tree / "verdicts.json"  # the last report's (a rerun's mutmut knows fewer)
+        known = json.loads(saved.read_text()) if saved.exists() else {}
+        return _report(target, tree, out, env, known, [], False, 0.0, minutes, jobs)
     # with --resume the mutants and mutmut's results stay; the sources and tests are
     # copied afresh, and mutmut re-tests the mutants whose tests or functions changed
     _copy_tree(tree)
@@ -220,6 +226,9 @@ def _report(
     status = _results(tree, env)
     if rerun_survivors:
         status = {**earlier, **{n: status.get(n, "not checked") for n in names}}
+    elif earlier:  # --report-only
+        status = earlier
+    (tree / "verdicts.json").write_text(json.dumps(status, indent=0, sort_keys=True))
     counts: dict[str, int] = {}
     for s in status.values():
         counts[s] = counts.get(s, 0) + 1
