@@ -298,6 +298,23 @@ def test_load_state_dict_refusals_say_what_is_wrong(change, message):
     assert after["rng"] == before["rng"]
 
 
+@pytest.mark.parametrize("name", ["mu_init", "sigma_init"])
+def test_an_array_parameter_against_none_is_a_difference(name):
+    """An array-valued parameter on one side and None or a string on the other is a
+    named difference, either way round (it once raised numpy's "truth value of an array
+    is ambiguous": None == array compares elementwise)."""
+    arrays = RandomSearch(n_params=2, **{name: np.array([1.0, 2.0])}).state_dict()
+    plain = RandomSearch(n_params=2, **({"sigma_init": 2.0} if name == "sigma_init" else {}))
+    for opt, state in ((plain, arrays), (RandomSearch(n_params=2, **{name: [1.0, 2.0]}),
+                                           plain.state_dict())):  # fmt: skip
+        with pytest.raises(ValueError, match=rf"^state was made with different parameters: "
+                                             rf"{name} \(state: "):  # fmt: skip
+            opt.load_state_dict(state)
+    named = {**arrays, "params": {**arrays["params"], name: "12"}}
+    with pytest.raises(ValueError, match=rf"different parameters: {name} \(state: {name}='12'"):
+        RandomSearch(n_params=2, **{name: [1.0, 2.0]}).load_state_dict(named)
+
+
 def test_a_parameter_missing_from_the_state_had_its_default():
     saved = _told_random_search()
     state = saved.state_dict()

@@ -56,8 +56,10 @@ def _copy(value: Any) -> Any:
 
 def _same(a: Any, b: Any) -> bool:
     """Parameter equality for scalars, None, sequences and arrays."""
-    if a is None or b is None or isinstance(a, str) or isinstance(b, str):
-        return a == b
+    if a is None or b is None:
+        return a is b  # (None == array would compare elementwise)
+    if isinstance(a, str) or isinstance(b, str):
+        return isinstance(a, str) and isinstance(b, str) and a == b
     try:
         return bool(np.array_equal(np.asarray(a), np.asarray(b)))
     except (TypeError, ValueError):  # pragma: no cover - exotic parameter types
