@@ -14,6 +14,7 @@ from infomotiv.estimators import UndersamplingWarning
 from infomotiv.estimators.binned import BinnedEstimator
 from infomotiv.estimators.pairwise import PairwiseEstimator
 
+from .caller import points_at_caller
 from .reference import plugin_entropy, plugin_mi
 
 
@@ -207,7 +208,7 @@ def test_undersampling_warns_once_with_measure_samples_and_cells():
     assert "fewer bins" in msg
     assert issubclass(UndersamplingWarning, Warning)
     # the warning points at the caller, not into the library
-    assert rec[0].filename == __file__
+    assert points_at_caller(rec[0], __file__)
 
 
 @pytest.mark.parametrize(

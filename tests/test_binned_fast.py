@@ -17,6 +17,8 @@ import pytest
 from infomotiv import estimators
 from infomotiv.estimators.base import Estimator, UndersamplingWarning
 
+from .caller import points_at_caller
+
 
 def _walk(T, seed=0):
     return np.cumsum(np.random.default_rng(seed).normal(0, 0.3, T))
@@ -46,7 +48,7 @@ def test_fast_path_keeps_warnings_and_errors():
     est = estimators.get("binned", bins=30, range=(-1.0, 1.0))
     with pytest.warns(UndersamplingWarning, match="100 samples for 900 possible") as rec:
         est.predictive_information(np.linspace(-1, 1, 101))
-    assert rec[0].filename == __file__  # points at the caller
+    assert points_at_caller(rec[0], __file__)
     with pytest.warns(UndersamplingWarning, match="10 samples for 30"):
         est.entropy(np.linspace(-1, 1, 10))
     bad = np.linspace(-1, 1, 500)

@@ -10,20 +10,15 @@ from __future__ import annotations
 
 import importlib
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from .caller import points_at_caller
+
 R = importlib.import_module("infomotiv.experiments.results")  # the module, not the function
 
 INF = math.inf
-
-
-def _points_at_caller(w) -> bool:
-    """The warning names this test file as its place (under mutmut, whose trampoline is
-    one more frame between the caller and the function, the trampoline's file)."""
-    return w.filename == __file__ or "mutmut" in Path(w.filename).parts
 
 
 # -- number formatting of the text table ------------------------------------------
@@ -431,7 +426,7 @@ def test_duplicate_of_the_first_listed_irf_still_joins_the_others(tmp_path):
     (w,) = [c for c in caught if "repeat" in str(c.message)]
     assert str(w.message) == ("1 run(s) repeat the R_ex of a run of the same seed in their "
                               "cell (the same learning); each is counted once")  # fmt: skip
-    assert _points_at_caller(w)
+    assert points_at_caller(w, __file__)
     assert dict(zip(df["irf"], df["n_runs"], strict=True)) == {"pi": 1, "entropy": 1}
 
 
@@ -575,7 +570,7 @@ def test_load_records_messages_and_complete_only(tmp_path, monkeypatch):
     (w,) = [c for c in caught if bad.name in str(c.message)]
     assert str(w.message) == (f"skipping damaged record {bad}: Expecting value: line 1 "
                               "column 12 (char 11)")  # fmt: skip
-    assert _points_at_caller(w)
+    assert points_at_caller(w, __file__)
     bad.unlink()
 
     def fails(path):  # an error without a message: the reason is its type's name
@@ -598,7 +593,7 @@ def test_unreadable_manifest_warning(tmp_path):
     assert axes == ["irf", "gamma", "seed"]
     (w,) = caught
     assert str(w.message).startswith(f"ignoring unreadable {tmp_path / 'sweep.json'}: Expecting")
-    assert w.category is R.DamagedRecordWarning and _points_at_caller(w)
+    assert w.category is R.DamagedRecordWarning and points_at_caller(w, __file__)
 
 
 def test_validation_messages():
