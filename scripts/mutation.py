@@ -39,6 +39,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -202,18 +203,27 @@ def run_target(
     rerun = f", rerunning {len(names)} survivors" if rerun_survivors else ""
     print(f"[{target}] mutmut on {paths}, tests {tests}{rerun}", flush=True)
     if not report_only and (not rerun_survivors or names):
+        # its own process group, so that the time bound stops the forked mutant
+        # workers too (killing mutmut alone leaves a running mutant behind)
+        proc = subprocess.Popen(
+            ["mutmut", "run", "--max-children", str(jobs), *names],
+            cwd=tree, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )  # fmt: skip
         try:
-            done = subprocess.run(
-                ["mutmut", "run", "--max-children", str(jobs), *names],
-                cwd=tree, env=env, timeout=minutes * 60,
-                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-            )  # fmt: skip
-            if done.returncode:
+            code = proc.wait(timeout=minutes * 60)
+            if code:
                 # most often the unmutated tests fail under mutmut (its stats run)
-                print(f"[{target}] mutmut exited with {done.returncode}: run `mutmut run` "
+                print(f"[{target}] mutmut exited with {code}: run `mutmut run` "
                       f"in {tree} to see why", flush=True)  # fmt: skip
         except subprocess.TimeoutExpired:
             print(f"[{target}] time bound reached", flush=True)
+            os.killpg(proc.pid, signal.SIGTERM)
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
     seconds = time.monotonic() - t0
     return _report(target, tree, out, env, earlier, names, rerun_survivors, seconds, minutes, jobs)
 
