@@ -202,6 +202,8 @@ def test_locomotion_equivalence_is_supported_where_every_interval_is_inside_the_
         assert r["share_ci"][1] == pytest.approx(ref.high / base.mean(), rel=1e-9)
     table_text = dict(a.tables)["L-1: final R_ex against gamma = 0"]
     assert "| pi | 1.25 % | 10 |" in table_text and "| yes |" in table_text
+    # 10 seeds in each of the 5 PI cells (gamma = 0 shared with entropy)
+    assert a.scale.startswith("50 PI-cell runs, 10 runs per cell, 60 batches per run")
 
 
 def test_locomotion_a_shifted_cell_is_not_equivalent_and_a_noisy_one_undecided(tmp_path):

@@ -624,7 +624,8 @@ def analyse(
     n_irf = sum(len(v) for k, v in groups.items() if k[0] == first_irf)
     irf_label = "PI" if first_irf == "pi" else first_irf
     shared = any(len(r.irfs) > 1 for r in done)
-    scale = (f"{n_irf} {irf_label}-cell runs, {min(irf_cells)}-{max(irf_cells)} runs per cell, "
+    lo, hi = min(irf_cells), max(irf_cells)
+    scale = (f"{n_irf} {irf_label}-cell runs, {lo if lo == hi else f'{lo}-{hi}'} runs per cell, "
              f"{'/'.join(map(str, sorted(lengths)))} batches per run"
              + (f", from `{where}`" if where else "")
              + (" (the gamma = 0 runs are shared by both IRFs)." if shared else "."))  # fmt: skip
