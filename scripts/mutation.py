@@ -205,25 +205,25 @@ def run_target(
     if not report_only and (not rerun_survivors or names):
         # its own process group, so that the time bound stops the forked mutant
         # workers too (killing mutmut alone leaves a running mutant behind)
-        proc = subprocess.Popen(
-            ["mutmut", "run", "--max-children", str(jobs), *names],
-            cwd=tree, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-            start_new_session=True,
-        )  # fmt: skip
-        try:
-            code = proc.wait(timeout=minutes * 60)
-            if code:
-                # most often the unmutated tests fail under mutmut (its stats run)
-                print(f"[{target}] mutmut exited with {code}: run `mutmut run` "
-                      f"in {tree} to see why", flush=True)  # fmt: skip
-        except subprocess.TimeoutExpired:
-            print(f"[{target}] time bound reached", flush=True)
-            os.killpg(proc.pid, signal.SIGTERM)
+        with open(tree / "mutmut.log", "w") as log:
+            proc = subprocess.Popen(
+                ["mutmut", "run", "--max-children", str(jobs), *names],
+                cwd=tree, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+            )  # fmt: skip
             try:
-                proc.wait(timeout=30)
+                code = proc.wait(timeout=minutes * 60)
+                if code:
+                    # most often the unmutated tests fail under mutmut (its stats run)
+                    print(f"[{target}] mutmut exited with {code}: see {tree / 'mutmut.log'}",
+                          flush=True)  # fmt: skip
             except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+                print(f"[{target}] time bound reached", flush=True)
+                os.killpg(proc.pid, signal.SIGTERM)
+                try:
+                    proc.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                    proc.wait()
     seconds = time.monotonic() - t0
     return _report(target, tree, out, env, earlier, names, rerun_survivors, seconds, minutes, jobs)
 
