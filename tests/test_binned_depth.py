@@ -323,6 +323,8 @@ def test_block_surrogates_keep_blocks_and_are_reproducible():
 
 
 def test_null_does_not_depend_on_thread_count():
+    if numba.config.NUMBA_NUM_THREADS < 2:  # NUMBA_NUM_THREADS=1 (mutation runs)
+        pytest.skip("numba has one thread at most here")
     s = np.cumsum(np.random.default_rng(7).normal(size=500))
     est = estimators.get("binned", bins=10)
     before = numba.get_num_threads()
