@@ -117,14 +117,14 @@ def test_ais_jitters_the_series_once_before_the_embedding(noise):
     assert got == pytest.approx(_ais_reference(jitter(s, noise, 12, 0), 2), rel=0, abs=1e-12)
 
 
-def test_ais_of_trials_jitters_their_concatenation_once():
-    """Three trials of different lengths: one jitter over all their rows (stream 0), cut
-    back into the trials; AIS pools the embedded pairs of every trial."""
-    trials = [_series(n, 13 + n) for n in (120, 90, 150)]
+@pytest.mark.parametrize("lengths", [(120, 90), (120, 90, 150)])
+def test_ais_of_trials_jitters_their_concatenation_once(lengths):
+    """Two and three trials of different lengths: one jitter over all their rows (stream
+    0), cut back into the trials; AIS pools the embedded pairs of every trial."""
+    trials = [_series(n, 13 + n) for n in lengths]
     noise, seed = 1.0, 14
     cat = jitter(np.concatenate(trials), noise, seed, 0).ravel()
-    cut = np.cumsum([120, 90, 150])[:-1]
-    jittered = np.split(cat, cut)
+    jittered = np.split(cat, np.cumsum(lengths)[:-1])
     k = 2
     past = np.vstack([np.column_stack([t[j : j + t.size - k] for j in range(k)]) for t in jittered])
     nxt = np.concatenate([t[k:] for t in jittered])
@@ -186,7 +186,9 @@ def test_set_measures_equal_brute_force_counts(groups, k):
     assert est.total_correlation(X, groups) == pytest.approx(tc.mean(), abs=1e-10)
     assert est.dual_total_correlation(X, groups) == pytest.approx(dtc.mean(), abs=1e-10)
     assert est.o_information(X, groups) == pytest.approx((tc - dtc).mean(), abs=1e-10)
-    np.testing.assert_allclose(est.local_total_correlation(X, groups), tc, atol=1e-10)
+    local_tc = est.local_total_correlation(X, groups)
+    assert isinstance(local_tc, np.ndarray) and local_tc.shape == (80,)  # one series: one array
+    np.testing.assert_allclose(local_tc, tc, atol=1e-10)
     np.testing.assert_allclose(est.local_dual_total_correlation(X, groups), dtc, atol=1e-10)
     np.testing.assert_allclose(est.local_o_information(X, groups), tc - dtc, atol=1e-10)
 
@@ -203,9 +205,15 @@ def test_set_measures_in_bits_and_in_the_raw_metric():
 def test_local_set_measures_of_trials_are_split_per_trial():
     X = _set_data(100, 18)
     tc, _ = _brute_set_terms(X, [[j] for j in range(4)], 4, standardise=True)
-    got = KSGEstimator(base="e").local_total_correlation([X[:30], X[30:]])
-    assert [g.shape for g in got] == [(30,), (70,)]
+    got = KSGEstimator(base="e").local_total_correlation([X[:30], X[30:55], X[55:]])
+    assert [g.shape for g in got] == [(30,), (25,), (45,)]
     np.testing.assert_allclose(np.concatenate(got), tc, atol=1e-10)
+
+
+def test_set_measures_too_few_samples_name_x():
+    X = _set_data(4, 22)
+    with pytest.raises(ValueError, match="^k=4 needs at least 5 samples in x, got 4$"):
+        KSGEstimator().total_correlation(X)
 
 
 def test_set_measures_with_copies_fall_back_to_the_chain_rule():
@@ -219,6 +227,20 @@ def test_set_measures_with_copies_fall_back_to_the_chain_rule():
     with pytest.warns(UserWarning, match="atoms"):
         got = est.total_correlation(X)
     assert got == pytest.approx(ref, abs=1e-12)
+
+
+def test_set_measures_with_copies_fall_back_to_the_chain_rule_of_groups_and_locals():
+    """The fallback keeps the groups, and local values stay per point."""
+    rng = np.random.default_rng(23)
+    X = np.round(rng.normal(size=(200, 3)), 0)
+    X[:, 2] = np.round(X[:, 0] + X[:, 1] + rng.normal(size=200), 0)
+    est = KSGEstimator(base="e")
+    with pytest.warns(UserWarning, match="atoms"):
+        ref = est.local_mutual_information(X[:, :2], X[:, 2])
+    with pytest.warns(UserWarning, match="atoms"):
+        got = est.local_total_correlation(X, [[0, 1], [2]])
+    assert isinstance(got, np.ndarray) and got.shape == (200,)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12)
 
 
 def test_set_measures_with_noise_jitter_x_once_with_stream_0():
