@@ -250,3 +250,16 @@ def test_set_measures_with_noise_jitter_x_once_with_stream_0():
     est = KSGEstimator(noise=1.0, seed=21, base="e")
     assert est.total_correlation(X) == pytest.approx(tc.mean(), abs=1e-10)
     assert est.dual_total_correlation(X) == pytest.approx(dtc.mean(), abs=1e-10)
+
+
+def test_set_measures_apply_the_theiler_window():
+    """TC of two variables is their MI (I(X;Y) = H(X) + H(Y) - H(X,Y)), with the same
+    Theiler window: the window must reach TC, DTC and O-information (TC once ignored it)."""
+    walk = np.cumsum(np.random.default_rng(3).normal(size=(300, 2)), axis=0)
+    est = KSGEstimator(k=4, theiler=10)
+    mi = est.mutual_information(walk[:, 0], walk[:, 1])
+    assert mi != pytest.approx(KSGEstimator(k=4).mutual_information(walk[:, 0], walk[:, 1]))
+    assert est.total_correlation(walk) == pytest.approx(mi, rel=1e-12, abs=1e-12)
+    # two variables: DTC = TC, so O-information is 0
+    assert est.dual_total_correlation(walk) == pytest.approx(mi, rel=1e-12, abs=1e-12)
+    assert est.o_information(walk) == pytest.approx(0.0, abs=1e-12)

@@ -481,10 +481,14 @@ class KSGEstimator(Estimator):
         2004, eq. 14 form) and DTC = psi(N) + (m - 1) psi(k) - < sum_j
         psi(n_-j + 1) > (the Kozachenko-Leonenko entropies at the joint eps,
         whose log-distance terms cancel). Samples with k exact copies (eps = 0)
-        fall back to the chain rule of KSG MI, which treats them as atoms.
+        fall back to the chain rule of KSG MI, which treats them as atoms. With
+        a Theiler window the chain rule too: its MI terms apply the window (the
+        joint search here does not).
         """
         from scipy.special import digamma
 
+        if self._theiler > 0:
+            return super()._set_measures(x, groups, which, local)
         Xs, meta, G, lengths, many, X = self._groups_of(x, groups)
         self._check_n(Xs.shape[0], "x")
         W = self._standardised(Xs)[0] if self.standardise else Xs
