@@ -83,7 +83,7 @@ TARGETS = {
     "est-gaussian": (["infomotiv/estimators/gaussian.py"], ["tests/test_gaussian.py",
                      "tests/test_estimators_mutants.py"]),
     "est-pairwise": (["infomotiv/estimators/pairwise.py"], ["tests/test_pairwise.py",
-                     "tests/test_estimators_mutants.py"]),
+                     "tests/test_estimators_mutants.py", "tests/test_pairwise_mutants.py"]),
     "est-ksg": (["infomotiv/estimators/ksg.py"], ["tests/test_ksg.py", "tests/test_ksg_depth.py",
                 "tests/test_ksg_standardise.py", "tests/test_ksg_theiler.py",
                 "tests/test_estimators_mutants.py"]),
