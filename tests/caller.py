@@ -8,5 +8,8 @@ from pathlib import Path
 def points_at_caller(w, test_file: str) -> bool:
     """The warning ``w`` names ``test_file`` as its place (its ``stacklevel`` reaches
     the caller). Under mutmut, whose trampoline is one more frame between the caller
-    and the function, the trampoline's file is accepted too."""
-    return w.filename == test_file or "mutmut" in Path(w.filename).parts
+    and the function, the trampoline's file is accepted too: mutmut's own module
+    (mutmut 3.8) or the mutated copy of the module under ``mutants/`` (mutmut 3.10
+    writes the trampoline into it)."""
+    parts = Path(w.filename).parts
+    return w.filename == test_file or "mutmut" in parts or "mutants" in parts
