@@ -433,3 +433,38 @@ def test_pi_warning_per_pair_cells():
         "pairwise predictive_information (per pair): 80 samples for 81 possible joint cells; "
     )
     assert _warned(lambda: est.predictive_information(_stream(83, 3, 0))) == []
+
+
+def test_ais_passes_k_and_tau_with_tau_one_by_default():
+    """Against the binned estimator's AIS of each pair's two columns, summed."""
+    S = _stream(300, 4, 12)
+    est = PairwiseEstimator(pairs=3, bins=3, range=(-3.0, 3.0))
+    ref = BinnedEstimator(bins=3, range=(-3.0, 3.0))
+    for kw in ({"k": 2}, {"k": 2, "tau": 2}):
+        got = est.active_information_storage(S, **kw)
+        want = sum(ref.active_information_storage(S[:, list(p)], **kw) for p in est.pairs_)
+        assert got == pytest.approx(want, rel=1e-12)
+        local = est.local_active_information_storage(S, **kw)
+        want_local = sum(
+            ref.local_active_information_storage(S[:, list(p)], **kw) for p in est.pairs_
+        )
+        np.testing.assert_allclose(local, want_local, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("d", "exc", "text"),
+    [
+        (-1, ValueError, "d must be >= 0, got -1"),
+        ("a", TypeError, "d must be an integer, got 'a'"),
+        (
+            0,
+            ValueError,
+            "pairwise needs the data with at least 2 columns (sensors), got 0; "
+            "for one column use the inner estimator directly",
+        ),
+    ],
+)
+def test_draw_pairs_messages(d, exc, text):
+    with pytest.raises(exc) as info:
+        PairwiseEstimator(bins=4).draw_pairs(d)
+    assert str(info.value) == text
