@@ -468,3 +468,16 @@ def test_draw_pairs_messages(d, exc, text):
     with pytest.raises(exc) as info:
         PairwiseEstimator(bins=4).draw_pairs(d)
     assert str(info.value) == text
+
+
+def test_set_measures_are_refused_with_a_pointer_to_the_inner_estimator():
+    S = _stream(100, 3, 1)
+    est = PairwiseEstimator(pairs=2, bins=3)
+    want = (
+        "pairwise sums over sensor pairs; measures over sets of variables (total "
+        "correlation, dual total correlation, O-information) need the inner estimator"
+    )
+    for fn in (est.total_correlation, est.dual_total_correlation, est.local_o_information):
+        with pytest.raises(NotImplementedError) as info:
+            fn(S)
+        assert str(info.value) == want
