@@ -432,7 +432,16 @@ def test_pi_warning_per_pair_cells():
     assert str(w[0].message).startswith(
         "pairwise predictive_information (per pair): 80 samples for 81 possible joint cells; "
     )
+    assert points_at_caller(w[0], __file__)  # it once pointed into pairwise.py
     assert _warned(lambda: est.predictive_information(_stream(83, 3, 0))) == []
+
+
+def test_ais_significance_is_refused_by_name():
+    """Not a TypeError from a hook's signature: the NotImplementedError that says what
+    pairwise does not support."""
+    est = PairwiseEstimator(pairs="all", bins=3)
+    with pytest.raises(NotImplementedError, match="^pairwise: significance of AIS"):
+        est.significance("ais", _stream(200, 3, 0), n=5)
 
 
 def test_ais_passes_k_and_tau_with_tau_one_by_default():
@@ -481,3 +490,18 @@ def test_set_measures_are_refused_with_a_pointer_to_the_inner_estimator():
         with pytest.raises(NotImplementedError) as info:
             fn(S)
         assert str(info.value) == want
+
+
+def test_normalise_with_per_sensor_bins_for_four_sensors():
+    """normalise=True with one bin count per sensor (d = 4): the sum over the pairs of
+    plug-in PI divided by the sum of the pairs' log |S_k x S_l| (it once refused to be
+    constructed: its alphabet probe had two columns against four bin counts)."""
+    bins = [2, 3, 4, 5]
+    S = _stream(400, 4, 5)
+    est = PairwiseEstimator(pairs="all", bins=bins, range=(-3.0, 3.0), normalise=True)
+    raw = PairwiseEstimator(pairs="all", bins=bins, range=(-3.0, 3.0))
+    pairs = [(k, l) for k in range(4) for l in range(k + 1, 4)]
+    log_alphabet = sum(math.log2(bins[k] * bins[l]) for k, l in pairs)  # raw PI in bits
+    assert est.predictive_information(S) == pytest.approx(
+        raw.predictive_information(S) / log_alphabet, rel=1e-12
+    )

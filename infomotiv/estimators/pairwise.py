@@ -164,7 +164,9 @@ class PairwiseEstimator(Estimator):
                 "pairwise normalises the sum over pairs itself: pass normalise=True to "
                 "pairwise, not to the inner estimator"
             )
-        if normalise and self._inner._log_alphabet(np.empty((2, 2))) is None:
+        # the inner estimator holds every sensor's bins and range: probe with as many columns
+        cols = max((len(v) for v in self._sensor_specs.values()), default=2)
+        if normalise and self._inner._log_alphabet(np.empty((2, cols))) is None:
             raise ValueError(
                 f"normalise=True needs an inner estimator with a finite alphabet; "
                 f"{type(self._inner).__name__} has none"
@@ -266,8 +268,10 @@ class PairwiseEstimator(Estimator):
             x = exact_integers(x, name, self._inner._range is not None)
         return super()._check(x, name, min_samples)
 
-    def _warn(self, measure: str, n: int, per_pair_columns: int, b: int) -> None:
-        warn_undersampled("pairwise", measure + " (per pair)", n, b**per_pair_columns, 4)
+    def _warn(
+        self, measure: str, n: int, per_pair_columns: int, b: int, stacklevel: int = 4
+    ) -> None:
+        warn_undersampled("pairwise", measure + " (per pair)", n, b**per_pair_columns, stacklevel)
 
     # -- fast path ------------------------------------------------------------
     def _uniform_spec(self, d: int, offset: int, total: int, what: str):
@@ -345,7 +349,8 @@ class PairwiseEstimator(Estimator):
         spec = self._uniform_spec(2, 0, 2, "s")
         edges = None if spec is None else self._edges(S, spec[1], spec[2])
         if edges is not None:
-            self._warn("predictive_information", S.shape[0] - lag, 4, spec[0])
+            # one frame more than entropy's: predictive_information's super() call
+            self._warn("predictive_information", S.shape[0] - lag, 4, spec[0], stacklevel=5)
             return float(PK.pairwise_pi(S, pairs, *edges, spec[0], lag))
         return float(self._loop("_predictive_information", pairs, (S,), lag))
 
@@ -410,7 +415,7 @@ class PairwiseEstimator(Estimator):
     def local_active_information_storage(self, x: Any, k: int = 1, tau: int = 1):
         return self._pair_sum("local_active_information_storage", x, True, k=k, tau=tau)
 
-    def _lagged(self, variables, roles, alpha=None):
+    def _lagged(self, variables, roles, alpha=None, label=""):
         raise NotImplementedError(
             "pairwise: significance of AIS, of conditional TE and of lagged measures of "
             "trials is not supported; test the pairs with the inner estimator"
