@@ -360,6 +360,10 @@ def test_status_rows_of_folders_without_complete_runs_and_status_only_ones(tmp_p
     assert "## learners" not in text and not (tmp_path / "img").exists()
     with pytest.raises(R.ReportError, match="no results folder"):
         R.report([tmp_path / "nope"])
+    one = tmp_path / "one" / "learners"
+    _sweep(one, 1, 1.0)
+    text = R.report([one], out=tmp_path / "r1.md", readings=readings)
+    assert "| 9 of 18 runs, 1 whole seed (0), 60 batches |" in text
 
 
 def test_cli_report_errors(tmp_path):

@@ -281,9 +281,9 @@ def _status(f: _Folder) -> None:
     hours = sum(r.wall_time for r in records) / 3600
     cpu = [r.cpu_time for r in records if r.cpu_time is not None]
     of = f" of {planned[0]}" if planned is not None else ""
-    text = f"{len(records)}{of} runs, {len(whole)} whole seeds"
+    text = f"{len(records)}{of} runs, {len(whole)} whole seed{'' if len(whole) == 1 else 's'}"
     if whole and whole == list(range(len(whole))):
-        text += f" (0-{whole[-1]})"
+        text += " (0)" if len(whole) == 1 else f" (0-{whole[-1]})"
     text += f", {'/'.join(map(str, batches))} batches"
     if planned is not None and len(records) == planned[0]:
         text = "**complete**: " + text
