@@ -403,37 +403,31 @@ def _warned(fn):
     return [x for x in w if issubclass(x.category, UndersamplingWarning)]
 
 
-def test_entropy_warning_per_pair_cells_and_place():
-    est = PairwiseEstimator(pairs="all", bins=8)
-    w = _warned(lambda: est.entropy(_stream(50, 3, 0)))
+@pytest.mark.parametrize(
+    ("measure", "bins", "under", "over", "text"),
+    [
+        ("entropy", 8, 50, 70, "entropy (per pair): 50 samples for 64"),
+        ("mutual_information", 3, 80, 82, "mutual_information (per pair): 80 samples for 81"),
+        # one pair fewer than samples (lag 1); the warning once pointed into pairwise.py
+        ("predictive_information", 3, 81, 83,
+         "predictive_information (per pair): 80 samples for 81"),
+    ],
+)  # fmt: skip
+def test_undersampling_warning_per_pair_cells_and_place(measure, bins, under, over, text):
+    """A pair's joint cells (bins^2, bins^4 for MI and PI) against the samples: one
+    warning, at the caller, below the cells; none above."""
+    est = PairwiseEstimator(pairs="all", bins=bins)
+
+    def call(T):
+        args = (_stream(T, 3, 0), _stream(T, 3, 1)) if measure == "mutual_information" else (
+            _stream(T, 3, 0),)  # fmt: skip
+        return lambda: getattr(est, measure)(*args)
+
+    w = _warned(call(under))
     assert len(w) == 1
-    assert str(w[0].message).startswith(
-        "pairwise entropy (per pair): 50 samples for 64 possible joint cells; "
-    )
+    assert str(w[0].message).startswith(f"pairwise {text} possible joint cells; ")
     assert points_at_caller(w[0], __file__)
-    assert _warned(lambda: est.entropy(_stream(70, 3, 0))) == []  # 64 cells < 70 samples
-
-
-def test_mi_warning_per_pair_cells_and_place():
-    est = PairwiseEstimator(pairs="all", bins=3)
-    w = _warned(lambda: est.mutual_information(_stream(80, 3, 0), _stream(80, 3, 1)))
-    assert len(w) == 1
-    assert str(w[0].message).startswith(
-        "pairwise mutual_information (per pair): 80 samples for 81 possible joint cells; "
-    )
-    assert points_at_caller(w[0], __file__)
-    assert _warned(lambda: est.mutual_information(_stream(82, 3, 0), _stream(82, 3, 1))) == []
-
-
-def test_pi_warning_per_pair_cells():
-    est = PairwiseEstimator(pairs="all", bins=3)
-    w = _warned(lambda: est.predictive_information(_stream(81, 3, 0)))
-    assert len(w) == 1
-    assert str(w[0].message).startswith(
-        "pairwise predictive_information (per pair): 80 samples for 81 possible joint cells; "
-    )
-    assert points_at_caller(w[0], __file__)  # it once pointed into pairwise.py
-    assert _warned(lambda: est.predictive_information(_stream(83, 3, 0))) == []
+    assert _warned(call(over)) == []
 
 
 def test_ais_significance_is_refused_by_name():
