@@ -88,7 +88,7 @@ TARGETS = {
                 "tests/test_ksg_standardise.py", "tests/test_ksg_theiler.py",
                 "tests/test_estimators_mutants.py", "tests/test_ksg_gaussian_mutants.py"]),
     "est-online": (["infomotiv/estimators/online.py"], ["tests/test_online.py",
-                   "tests/test_estimators_mutants.py"]),
+                   "tests/test_estimators_mutants.py", "tests/test_online_mutants.py"]),
 }  # fmt: skip
 
 
