@@ -318,3 +318,20 @@ def test_mi_cells_count_x_and_y_alphabets(monkeypatch):
     )
     with _raises(ValueError, msg):
         est.update_many((np.zeros(2), np.zeros((2, 2))))
+
+
+@pytest.mark.parametrize(
+    "kw,msg",
+    [
+        (dict(bins=(3, 4), range=R), "bins has 2 entries but sample has 3 column(s)"),
+        (dict(range=[R, R]), "range has 2 pairs but sample has 3 column(s)"),
+        (
+            dict(circular=(True, False), range=R),
+            "circular has 2 entries but sample has 3 column(s)",
+        ),
+    ],
+)
+def test_per_column_settings_of_the_wrong_length_name_the_sample(kw, msg):
+    est = OnlineBinned("pi", window=10, **kw)
+    with _raises(ValueError, msg):
+        est.update_many(np.zeros((3, 3)))
