@@ -335,3 +335,20 @@ def test_per_column_settings_of_the_wrong_length_name_the_sample(kw, msg):
     est = OnlineBinned("pi", window=10, **kw)
     with _raises(ValueError, msg):
         est.update_many(np.zeros((3, 3)))
+
+
+def test_update_refuses_a_sample_of_another_size():
+    """The first update fixes the dimension: a sample with fewer numbers is refused with
+    the shape message (numpy would have broadcast it over the columns)."""
+    from infomotiv.estimators.online import OnlineBinned
+
+    est = OnlineBinned(measure="entropy", bins=4, range=(-1.0, 1.0), window=8)
+    est.update([0.1, 0.2])
+    with pytest.raises(ValueError, match=r"a sample is 2 number\(s\) \(set by the first\)"):
+        est.update(0.5)
+    mi = OnlineBinned(measure="mi", bins=4, range=(-1.0, 1.0), window=8)
+    mi.update(([0.1, 0.2], [0.3]))
+    with pytest.raises(ValueError, match=r"a pair \(x, y\) of 2 and 1 number\(s\)"):
+        mi.update(([0.1], [0.3]))
+    est.update([0.3, -0.4])  # a right-sized sample still goes in; the refused one did not
+    assert est.n == 2

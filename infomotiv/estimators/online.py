@@ -226,12 +226,17 @@ class OnlineBinned:
     def _fill(self, sample: Any) -> np.ndarray:
         x = self._x
         try:
+            # sizes checked: numpy would broadcast one number over every column
             if self.measure == "mi":
                 xs, ys = sample
                 da = self._dims[0]
+                if np.size(xs) != da or np.size(ys) != x.shape[0] - da:
+                    raise ValueError
                 x[:da] = xs
                 x[da:] = ys
             else:
+                if np.size(sample) != x.shape[0]:
+                    raise ValueError
                 x[:] = sample
         except (TypeError, ValueError):
             raise ValueError(self._shape_message(sample)) from None
