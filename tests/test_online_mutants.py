@@ -352,3 +352,18 @@ def test_update_refuses_a_sample_of_another_size():
         mi.update(([0.1], [0.3]))
     est.update([0.3, -0.4])  # a right-sized sample still goes in; the refused one did not
     assert est.n == 2
+
+
+@pytest.mark.parametrize(
+    ("measure", "h", "T"),
+    [("entropy", 0.5, 6), ("entropy", 10.0, 6), ("pi", 3.0, 40), ("entropy", 2.0, 3000)],
+)
+def test_n_with_a_half_life_is_the_sum_of_the_decayed_weights(measure, h, T):
+    """sum over the ages a = 0.. of 2^(-a / h), the newest weighing 1 (PI counts pairs,
+    T - 1 of them); also after the kernel rescales its counts (T = 3000 at h = 2)."""
+    from infomotiv.estimators.online import OnlineBinned
+
+    est = OnlineBinned(measure=measure, bins=4, range=(-1.0, 1.0), half_life=h)
+    est.update_many(np.linspace(-0.9, 0.9, T))
+    m = T - 1 if measure == "pi" else T
+    assert est.n == pytest.approx(sum(2.0 ** (-a / h) for a in range(m)), rel=1e-9)

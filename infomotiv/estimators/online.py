@@ -334,8 +334,12 @@ class OnlineBinned:
 
     @property
     def n(self) -> float:
-        """Samples (pairs, for PI) in the window; the total weight with a half-life."""
-        return 0.0 if self._dims is None else float(self._fst[K.F_U])
+        """Samples (pairs, for PI) in the window; with a half-life the total weight,
+        sum over ages a of 2^(-a / half_life), the newest sample weighing 1 (the kernel
+        keeps the counts in units of its growing increment)."""
+        if self._dims is None:
+            return 0.0
+        return float(self._fst[K.F_U] / self._fst[K.F_INC])
 
     def __repr__(self) -> str:
         span = f"window={self.window}" if self.half_life is None else f"half_life={self.half_life}"
