@@ -223,12 +223,15 @@ RESCUE_N = 150
 
 
 def _rescue(out: Path, h: float, jump0: int | None, jump1: int | None, seeds: int = 8,
-            physics: str | None = None, n: int = RESCUE_N) -> None:  # fmt: skip
+            physics: str | None = None, n: int = RESCUE_N, pairs: bool = False,
+            ) -> None:  # fmt: skip
     """R_ex 0, then 10 from batch ``jump`` + seed + 1 on (None: never): the trailing
     50-batch moving mean reaches 5 at batch jump + seed + 25 (25 of its 50 batches
     at 10; from batch 50 on, the first with a full window)."""
     tp = {"wall_height": h, **({"physics": physics} if physics else {})}
     extra = {"task": "hexapod-rescue", "task_params": tp, "batches": n}
+    if pairs:  # the pairwise estimator's draw: a list-valued parameter that follows the seed
+        extra["estimator"] = "pairwise"
     out.mkdir(parents=True)
     for seed in range(seeds):
         for gamma, jump, irf in ((0.0, jump0, ["entropy", "pi"]), (0.01, jump1, "pi")):
@@ -236,8 +239,10 @@ def _rescue(out: Path, h: float, jump0: int | None, jump1: int | None, seeds: in
             if jump is not None:
                 y[jump + seed :] = 10.0
             kw = {"r_in_by": {"entropy": 0.4, "pi": 0.2}} if gamma == 0 else {}
+            ep = {"estimator_params": {"seed": seed, "pairs": [[0, seed + 1], [1, 2]]}}
             write_record(out, irf, gamma, seed, y, extra={**extra, "gamma": gamma,
-                         "combiner_params": {"gamma": gamma, "scale": 1.0}}, **kw)  # fmt: skip
+                         "combiner_params": {"gamma": gamma, "scale": 1.0},
+                         **(ep if pairs else {})}, **kw)  # fmt: skip
 
 
 def test_rescue_fewer_batches_with_the_irf_is_supported_with_known_medians(tmp_path):
@@ -517,3 +522,18 @@ def test_comparison_cuts_runs_alike_and_tests_each_folder(tmp_path):
                       "unknown key 'batch'")):  # fmt: skip
         with pytest.raises(R.ReportError, match=msg):
             R.read_readings(bad)
+
+
+def test_comparison_of_folders_whose_pair_draws_follow_the_seed(tmp_path):
+    """The pairwise estimator's pairs (a list) and seed follow the run seed: folders with
+    other seeds differ in them, but over the shared seeds they are one value, so the
+    comparison names the physics alone (a list-valued key once raised TypeError)."""
+    from infomotiv.experiments import compare
+
+    _rescue(tmp_path / "src", 0.0, jump0=60, jump1=20, seeds=4, pairs=True)
+    _rescue(tmp_path / "fine", 0.0, jump0=60, jump1=60, seeds=2, physics="fine", pairs=True)
+    folders = {n: load_records(tmp_path / n) for n in ("src", "fine")}
+    c = compare.comparison(folders, 100, max_seeds=10)
+    assert c.seeds == (0, 1)
+    assert c.differing == {"src": {"task_params.physics": None},
+                           "fine": {"task_params.physics": "fine"}}  # fmt: skip

@@ -139,7 +139,16 @@ def comparison(
         records[name] = keep
         left_out[name] = len(recs) - len(keep)
         flat = [_flatten(r.config) for r in keep]
-        differing[name] = {k: sorted({f.get(k) for f in flat}, key=repr) for k in diff}
+        # one of each value (lists and dicts too: told apart by their hashable form)
+        differing[name] = {k: sorted({_hashable(f.get(k)): f.get(k) for f in flat}.values(),
+                                     key=repr) for k in diff}  # fmt: skip
         differing[name] = {k: (v[0] if len(v) == 1 else v) for k, v in differing[name].items()}
+    # a key that follows the seed (an estimator's pair draw) differs between folders of
+    # other seeds; over the kept seeds it is the same everywhere and is no setting
+    same = [k for k in diff
+            if len({_hashable(d[k]) for d in differing.values()}) == 1]  # fmt: skip
+    for d in differing.values():
+        for k in same:
+            del d[k]
     return Comparison(records=records, batches=batches, seeds=kept, differing=differing,
                       left_out=left_out)  # fmt: skip
