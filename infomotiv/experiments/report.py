@@ -447,7 +447,7 @@ def _section(f: _Folder, out_dir: Path, img: Path, smooth: int,
             stale = (f" *(written at {at} whole seeds; the tables below now hold {f.whole}: "
                      "check it against them)*")  # fmt: skip
         else:
-            stale = f" *(written at {f.whole} whole seeds)*"
+            stale = f" *(written at {f.whole} whole seed{'' if f.whole == 1 else 's'})*"
         reading = f"**Reading.**{stale} {f.reading.reading.strip()}\n\n"
     section = (f"## {f.title}\n\nFolder `{f.path}`; command `{f.command}` (a folder written "
                f"seed-major holds whole seeds while it grows).\n\n{reading}"
@@ -489,8 +489,9 @@ def compare_section(
                      f"| {c.left_out[n]} |")  # fmt: skip
     if reading.reading:
         at = reading.written_at
-        stale = ("" if at is None else f" *(written at {at} seeds)*" if at == len(c.seeds)
-                 else f" *(written at {at} seeds; the tables below now hold {len(c.seeds)}: "
+        seeds = "seed" if at == 1 else "seeds"
+        stale = ("" if at is None else f" *(written at {at} {seeds})*" if at == len(c.seeds)
+                 else f" *(written at {at} {seeds}; the tables below now hold {len(c.seeds)}: "
                  "check it against them)*")  # fmt: skip
         lines += ["", f"**Reading.**{stale} {reading.reading.strip()}"]
     verdicts: dict[str, dict[str, list]] = {}
