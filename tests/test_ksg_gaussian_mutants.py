@@ -263,3 +263,7 @@ def test_set_measures_apply_the_theiler_window():
     # two variables: DTC = TC, so O-information is 0
     assert est.dual_total_correlation(walk) == pytest.approx(mi, rel=1e-12, abs=1e-12)
     assert est.o_information(walk) == pytest.approx(0.0, abs=1e-12)
+    # two trials: the window counts inside each, for TC as for MI
+    trials = [walk[:150], walk[150:]]
+    mi_t = est.mutual_information([t[:, 0] for t in trials], [t[:, 1] for t in trials])
+    assert est.total_correlation(trials) == pytest.approx(mi_t, rel=1e-12, abs=1e-12)

@@ -481,25 +481,26 @@ class KSGEstimator(Estimator):
         2004, eq. 14 form) and DTC = psi(N) + (m - 1) psi(k) - < sum_j
         psi(n_-j + 1) > (the Kozachenko-Leonenko entropies at the joint eps,
         whose log-distance terms cancel). Samples with k exact copies (eps = 0)
-        fall back to the chain rule of KSG MI, which treats them as atoms. With
-        a Theiler window the chain rule too: its MI terms apply the window (the
-        joint search here does not).
+        fall back to the chain rule of KSG MI, which treats them as atoms. The
+        Theiler window excludes the same rows from the joint search and from
+        every count, as in the MI.
         """
         from scipy.special import digamma
 
-        if self._theiler > 0:
-            return super()._set_measures(x, groups, which, local)
         Xs, meta, G, lengths, many, X = self._groups_of(x, groups)
-        self._check_n(Xs.shape[0], "x")
+        trial = self._trial_of(None, Xs.shape[0])
+        self._check_n(Xs.shape[0], "x", trial)
+        win = self._window(trial)
         W = self._standardised(Xs)[0] if self.standardise else Xs
-        eps, _, _, _ = self._run(K.joint_knn, np.ascontiguousarray(W), self._k, 1)
+        eps, _, _, _ = self._run(K.joint_knn, np.ascontiguousarray(W), self._k, 1, **win)
         if not np.all(eps > 0.0):
             return super()._set_measures(x, groups, which, local)
         n, m, k = W.shape[0], len(G), self._k
         every = [c for g in G for c in g]
 
         def counts(cols):
-            return self._run(K.marginal_counts, np.ascontiguousarray(W[:, cols]), eps, True)
+            X_cols = np.ascontiguousarray(W[:, cols])
+            return self._run(K.marginal_counts, X_cols, eps, True, **win)
 
         tc = (m - 1) * digamma(n) + digamma(k) - sum(digamma(counts(g) + 1.0) for g in G)
         if which != "tc":
