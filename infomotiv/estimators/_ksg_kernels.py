@@ -581,6 +581,48 @@ def _grid_shape(P, occupancy, max_cells):
     return G, lo, inv
 
 
+@njit(cache=True, inline="always")
+def _cell_sort(flat, ncell):
+    """Counting sort of the points by cell (or bucket) index ``flat``: ``(start, gid, occ)``,
+    the cells' ranges [start[c], start[c + 1]), the original row of each point in
+    cell order (rows in order within a cell) and the sum of squared cell counts."""
+    n = flat.shape[0]
+    start = np.zeros(ncell + 1, np.int64)
+    for i in range(n):
+        start[flat[i] + 1] += 1
+    occ = 0.0
+    for c in range(ncell):
+        occ += float(start[c + 1]) * float(start[c + 1])
+        start[c + 1] += start[c]
+    fill = start[:ncell].copy()
+    gid = np.empty(n, np.int64)
+    for i in range(n):
+        f = flat[i]
+        gid[fill[f]] = i
+        fill[f] += 1
+    return start, gid, occ
+
+
+@njit(cache=True, inline="always")
+def _cell_bounds(v, cell, g, R, L):
+    """Per cell index c of one axis (``g`` cells; ``v`` the coordinates, ``cell`` the
+    points' cell indices on it): R[c] the smallest coordinate in cells >= c, L[c + 1]
+    the largest in cells <= c (R[g] and L[0] stay as given: +inf and -inf)."""
+    cmin = np.full(g, np.inf)
+    cmax = np.full(g, -np.inf)
+    for i in range(v.shape[0]):
+        c = cell[i]
+        x = v[i]
+        if x < cmin[c]:
+            cmin[c] = x
+        if x > cmax[c]:
+            cmax[c] = x
+    for c in range(g - 1, -1, -1):
+        R[c] = min(cmin[c], R[c + 1])
+    for c in range(g):
+        L[c + 1] = max(L[c], cmax[c])
+
+
 @njit(cache=True)
 def build_grid(P, occupancy=GRID_OCCUPANCY, cells_per_point=4):
     """Uniform grid of the rows of P (n, D <= 3) for box-assisted search.
@@ -598,20 +640,7 @@ def build_grid(P, occupancy=GRID_OCCUPANCY, cells_per_point=4):
     G, lo, inv = _grid_shape(P, occupancy, cells_per_point * n + 64)
     gc = np.empty((n, 3), np.int64)
     flat = _grid_cells(P, G, lo, inv, gc)
-    ncell = G[0] * G[1] * G[2]
-    start = np.zeros(ncell + 1, np.int64)
-    for i in range(n):
-        start[flat[i] + 1] += 1
-    occ = 0.0
-    for c in range(ncell):
-        occ += float(start[c + 1]) * float(start[c + 1])
-        start[c + 1] += start[c]
-    fill = start[:ncell].copy()
-    gid = np.empty(n, np.int64)
-    for i in range(n):
-        f = flat[i]
-        gid[fill[f]] = i
-        fill[f] += 1
+    start, gid, occ = _cell_sort(flat, G[0] * G[1] * G[2])
     GP = np.zeros((n, 3))
     gcs = np.empty((n, 3), np.int64)
     for p in range(n):
@@ -625,20 +654,7 @@ def build_grid(P, occupancy=GRID_OCCUPANCY, cells_per_point=4):
     Lmax = np.full((3, gmax + 1), -np.inf)
     for a in range(D):
         s = off + a
-        g = G[s]
-        cmin = np.full(g, np.inf)
-        cmax = np.full(g, -np.inf)
-        for i in range(n):
-            c = gc[i, s]
-            v = P[i, a]
-            if v < cmin[c]:
-                cmin[c] = v
-            if v > cmax[c]:
-                cmax[c] = v
-        for c in range(g - 1, -1, -1):
-            Rmin[s, c] = min(cmin[c], Rmin[s, c + 1])
-        for c in range(g):
-            Lmax[s, c + 1] = max(Lmax[s, c], cmax[c])
+        _cell_bounds(P[:, a], gc[:, s], G[s], Rmin[s], Lmax[s])
     return GP, gid, gcs, start, G, Rmin, Lmax, occ / n
 
 
@@ -1029,20 +1045,7 @@ def build_plane(Z, occupancy=PLANE_OCCUPANCY, cells_per_point=PLANE_CELLS):
                 c = g[a] - 1
             cell[i, a] = c
         flat[i] = cell[i, 0] * gy + cell[i, 1]
-    ncell = g[0] * gy
-    start = np.zeros(ncell + 1, np.int64)
-    for i in range(n):
-        start[flat[i] + 1] += 1
-    occ = 0.0
-    for c in range(ncell):
-        occ += float(start[c + 1]) * float(start[c + 1])
-        start[c + 1] += start[c]
-    fill = start[:ncell].copy()
-    gid = np.empty(n, np.int64)
-    for i in range(n):
-        f = flat[i]
-        gid[fill[f]] = i
-        fill[f] += 1
+    start, gid, occ = _cell_sort(flat, g[0] * gy)
     px = np.empty(n)
     py = np.empty(n)
     pc = np.empty((n, 2), np.int64)
@@ -1056,19 +1059,7 @@ def build_plane(Z, occupancy=PLANE_OCCUPANCY, cells_per_point=PLANE_CELLS):
     R = np.full((2, gm + 1), np.inf)
     L = np.full((2, gm + 1), -np.inf)
     for a in range(2):
-        cmin = np.full(g[a], np.inf)
-        cmax = np.full(g[a], -np.inf)
-        for i in range(n):
-            c = cell[i, a]
-            v = Z[i, a]
-            if v < cmin[c]:
-                cmin[c] = v
-            if v > cmax[c]:
-                cmax[c] = v
-        for c in range(g[a] - 1, -1, -1):
-            R[a, c] = min(cmin[c], R[a, c + 1])
-        for c in range(g[a]):
-            L[a, c + 1] = max(L[a, c], cmax[c])
+        _cell_bounds(Z[:, a], cell[:, a], g[a], R[a], L[a])
     return px, py, pc, gid, start, g, R, L, occ / n
 
 
@@ -1622,19 +1613,9 @@ def _bucket_sorted(X, c):
     if span > 0.0 and np.isfinite(B / span):
         inv = B / span
     bk = np.empty(n, np.int64)
-    tab = np.zeros(B + 1, np.int64)
     for p in range(n):
-        u = _bucket(col[p], lo, inv, B)
-        bk[p] = u
-        tab[u + 1] += 1
-    for u in range(B):
-        tab[u + 1] += tab[u]
-    fill = tab[:B].copy()
-    order = np.empty(n, np.int64)
-    for p in range(n):
-        u = bk[p]
-        order[fill[u]] = p
-        fill[u] += 1
+        bk[p] = _bucket(col[p], lo, inv, B)
+    tab, order, _ = _cell_sort(bk, B)
     xs = np.empty(n)
     for p in range(n):
         xs[p] = col[order[p]]
